@@ -1,0 +1,1 @@
+"""Reconstruct the maneuver from the marks (fit, posterior, calibration)."""
