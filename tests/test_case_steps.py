@@ -20,12 +20,15 @@ def _closed_form_scale(Fz, r0, c_R):
 def test_imprint_scales_closed_form():
     case = CaseAnalysis(samples.passat_step_steer())
     tire = case.sim_case.tire
-    scales = imprint_scales(case.sim_case.vehicle, tire)
+    vehicle = case.sim_case.vehicle
     # Table 1: RR carries 350 kg at rest (the vehicle tests check the loads to 1 %)
-    assert scales["RR"] == pytest.approx(
-        _closed_form_scale(350 * 9.81, tire.r0, tire.c_R), rel=2e-3
-    )
-    assert 0.94 < scales["FR"] < scales["RR"] < 1.0  # more load, more deflection
+    paper = imprint_scales(vehicle, tire, "paper")
+    assert paper["RR"] == pytest.approx(_closed_form_scale(350 * 9.81, tire.r0, tire.c_R), rel=2e-3)
+    assert 0.94 < paper["FR"] < paper["RR"] < 1.0  # more load, more deflection
+    # consistent kinematics: r_d / r0 = 1 - dz / (3 r0), a third of the deflection
+    scales = imprint_scales(vehicle, tire)
+    assert scales["RR"] == pytest.approx(1.0 - 350 * 9.81 / tire.c_R / (3 * tire.r0), abs=3e-3)
+    assert paper["FR"] < scales["FR"] < scales["RR"] < 1.0
 
 
 def test_slips_step_applies_the_scale():

@@ -1,4 +1,7 @@
-"""The Section 5 mark model on a steady circle, against closed-form geometry (issue 6).
+"""The Section 5 mark model with the paper's kinematics (eq. 22) on a steady circle (issue 6).
+
+``kinematics="paper"`` throughout: the consistent default is checked against the
+velocity triangle in tests/test_mark_kinematics.py.
 
 Closed forms used (derived from eqs. 14, 19, 20, 22 and 26 of Wach & Zębala,
 Energies 2021, 14, 4309, as issue 6 sets out; computed here with ``math``,
@@ -72,7 +75,7 @@ def run_circle(s_x, turn, rate=20_000.0, duration=0.25, tread=TREAD, omega=None)
         ye=YE,
         r0=R0,
     )
-    return track, omega, deposit_marks(track, tread)
+    return track, omega, deposit_marks(track, tread, kinematics="paper")
 
 
 def frame_at(t, turn):

@@ -4,10 +4,12 @@ A wheel on a steady circle with known slip angle alpha and longitudinal slip
 s_x (the "simulated slips" of the WheelTrack) deposits marks by the Section 5
 model; they are rendered into a synthetic orthophoto, measured with
 ``yawkit.imaging.measure.measure`` and inverted by eqs. (9)-(12) with the
-imprint pitch T r_eff / r0 (``yawkit.marks.imprint_scale``).
+imprint pitch T r_p / r0 of the consistent print kinematics
+(``yawkit.marks.imprint_scale``: r_d / r0 times 1 + d_y / R for the outer
+shoulder on the circle of radius R).
 
-The WheelTrack's s_x is taken relative to r_eff (its ``rd`` is set to r_eff):
-that is the rolling radius the Section 5 model prints with (see
+The WheelTrack's s_x is relative to Rill's dynamic radius r_d = (2/3) r0 +
+(1/3) r_s (its ``rd``), which the consistent kinematics print with (see
 ``yawkit.marks.deposition``). Only well-conditioned cases are used: near free
 rolling (phi -> 90 deg) eq. (11) amplifies any error in theta without bound,
 which no measurement can beat.
@@ -25,7 +27,9 @@ from yawkit.marks.synthetic import circle_track
 
 R0, C_R, FZ = 0.317, 265e3, 4000.0
 TREAD = Tread.uniform(R0, C_R, 0.195, 64)
-SCALE = float(imprint_scale(FZ, R0, C_R))
+R_D = (2.0 * R0 + (R0 - FZ / C_R)) / 3.0  # Rill's dynamic rolling radius, eq. (17)
+# the outer (printing) shoulder at d_y = width/2 on the circle of radius 30 m
+SCALE = float(imprint_scale(FZ, R0, C_R, rd=R_D, curvature=1.0 / 30.0, dy=0.195 / 2))
 
 
 @pytest.mark.parametrize(
@@ -40,10 +44,9 @@ SCALE = float(imprint_scale(FZ, R0, C_R))
 )
 def test_closed_loop_recovers_the_simulated_slips(alpha_deg, s_x, turn):
     a = math.radians(alpha_deg)
-    r_eff = SCALE * R0
-    omega = 12.0 * math.cos(a) * (1.0 - s_x) / r_eff
+    omega = 12.0 * math.cos(a) * (1.0 - s_x) / R_D
     track = circle_track(
-        30.0, 12.0, a, omega, FZ, duration=0.5, turn=turn, centre=(5e5, 5.5e6), ye=0.01, rd=r_eff
+        30.0, 12.0, a, omega, FZ, duration=0.5, turn=turn, centre=(5e5, 5.5e6), ye=0.01, rd=R_D
     )
     marks = deposit_marks(track, TREAD)
     shot = render_marks(marks, "FR", (0.05, 0.45), pixel_size=0.002, seed=1)

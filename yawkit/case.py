@@ -94,20 +94,27 @@ def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict
     return out
 
 
-def imprint_scales(vehicle, tire) -> dict[str, float]:
+def imprint_scales(vehicle, tire, kinematics: str = "consistent") -> dict[str, float]:
     """Imprint pitch / T per wheel at the static wheel load (see :mod:`yawkit.slip`).
 
-    r_eff/r0 from eqs. (15), (17), (19), (20) with the tire's r0 and c_R and
-    the static load of each wheel; the load transfer of a yaw changes it by
-    well under 1 %.
+    The pitch the deposition prints with (:func:`yawkit.marks.imprint_scale`):
+    with the ``"consistent"`` kinematics r_d / r0, Rill's dynamic radius
+    r_d = r0 - dz/3 from the tire model's own radial law at the static load
+    (as the vehicle models roll); with ``"paper"`` r_eff / r0 from
+    eqs. (15), (17), (19), (20) with the tire's c_R. The load transfer of a
+    yaw changes either by well under 1 %; the outer shoulder's 1 + d_y kappa
+    on the mark's curvature (a few 0.1 %) is left out.
     """
     from yawkit.marks import imprint_scale
+    from yawkit.tire.params import pack_tires
+    from yawkit.tire.tmeasy import static_deflection
     from yawkit.vehicle.params import quasi_static_loads
 
     loads = quasi_static_loads(vehicle, 0.0, 0.0)
+    rd = tire.r0 - static_deflection(pack_tires([tire] * 4), loads) / 3.0  # eq. Rill r_d
     return {
-        w: float(imprint_scale(fz, tire.r0, tire.c_R))
-        for w, fz in zip(("FL", "FR", "RL", "RR"), loads, strict=True)
+        w: float(imprint_scale(fz, tire.r0, tire.c_R, kinematics, rd=r))
+        for w, fz, r in zip(("FL", "FR", "RL", "RR"), loads, rd, strict=True)
     }
 
 
@@ -205,11 +212,15 @@ def case_tread(tire, settings: Settings):
     )
 
 
-def deposit_case(sim, tread, settings: Settings):
-    """Step 5: deposit the striated marks of the simulated run (Section 5)."""
+def deposit_case(sim, tread, settings: Settings, kinematics: str = "consistent"):
+    """Step 5: deposit the striated marks of the simulated run (Section 5).
+
+    ``kinematics`` is the case's ``[deposition] kinematics`` (``"consistent"``
+    or the paper's literal eq. 22, ``"paper"``; see :func:`yawkit.marks.deposit_marks`).
+    """
     from yawkit.marks import deposit_marks
 
-    return deposit_marks(sim.wheels, tread, p_percent=settings.p_percent)
+    return deposit_marks(sim.wheels, tread, p_percent=settings.p_percent, kinematics=kinematics)
 
 
 def compare_marks(inverted: dict, measured: dict, markset) -> tuple[dict, pd.DataFrame]:
@@ -269,8 +280,10 @@ class CaseAnalysis:
             v0=self.sim_case.maneuver.v0,
         )
         self.default_tread_pitch = float(np.mean(tire.pitches))
-        # fixed by the vehicle and tire of the case: computed once
-        self.imprint_scales = imprint_scales(self.sim_case.vehicle, tire)
+        #: print kinematics of the deposition ([deposition] kinematics)
+        self.kinematics = str(getattr(self.file, "kinematics", "consistent"))
+        # fixed by the vehicle, the tire and the kinematics of the case: computed once
+        self.imprint_scales = imprint_scales(self.sim_case.vehicle, tire, self.kinematics)
         self._memo: dict[str, tuple[object, object]] = {}
 
     # -- settings --------------------------------------------------------
@@ -343,7 +356,8 @@ class CaseAnalysis:
             self.progress(
                 f"depositing marks (p% = {s.p_percent:g}, T = {self.tread_pitch * 1e3:.1f} mm)"
             )
-            return deposit_case(self.simulation(), case_tread(self.sim_case.tire, s), s)
+            tread = case_tread(self.sim_case.tire, s)
+            return deposit_case(self.simulation(), tread, s, self.kinematics)
 
         return self._cached("deposit", key, run)
 

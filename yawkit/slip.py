@@ -23,14 +23,19 @@ two solutions: ``phi = asin(q)`` (braking or free rolling, phi <= 90 deg) and
 ``phi = pi - asin(q)`` (driving, phi > 90 deg), with ``q = S*sin(theta)/T``.
 
 Imprint pitch. A shoulder block prints at the patch, not at the unloaded radius
-r0 where T is measured. In the Section 5 model a block lies d_x = r_s cot(alpha_k)
-ahead of the contact point, so it prints as if rolling at
-r_eff = r_s (cot a't - cot a''t) / (a''t - a't) ~ r0 - (2/3) dz (eqs. 17, 19,
-20, 22), and the imprint pitch is T * r_eff / r0: about 0.96 T for the
-paper's 205/55 R16 at F_z = 4.7 kN. Near free rolling a few per cent in the
-pitch moves alpha by several degrees, so pass ``imprint_scale = r_eff / r0``
-(:func:`yawkit.marks.imprint_scale` computes it from F_z, r0 and c_R). The
-default 1.0 is the paper's eq. (11) exactly.
+r0 where T is measured: eq. (11) holds with the imprint pitch T r_p / r0, r_p
+the radius the blocks cross the patch at (:mod:`yawkit.marks.deposition`).
+With the consistent print kinematics (the default of
+:func:`yawkit.marks.deposit_marks`) r_p is the tire model's dynamic rolling
+radius r_d ~ r0 - dz/3 (Rill), so the imprint pitch is about 0.98 T for the
+paper's 205/55 R16 at F_z = 4.7 kN (r_d/r0 = 0.981), times 1 + d_y kappa for
+the outer shoulder on a mark of curvature kappa. With the paper's literal
+eq. (22) (``kinematics="paper"``) it is r_eff = r_s (cot a't - cot a''t) /
+(a''t - a't) ~ r0 - (2/3) dz, about 0.96 T there (0.962). Near free rolling a
+few per cent in the pitch moves alpha by several degrees, so pass
+``imprint_scale = r_p / r0`` (:func:`yawkit.marks.imprint_scale` computes it
+for either kinematics; the case workflow applies it at each wheel's static
+load). The default 1.0 is the paper's eq. (11) exactly.
 """
 
 from __future__ import annotations

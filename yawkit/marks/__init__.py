@@ -14,6 +14,7 @@ Example::
 """
 
 from yawkit.marks.deposition import (
+    KINEMATICS,
     WheelArrays,
     advance_alpha0,
     block_angles,
@@ -21,12 +22,17 @@ from yawkit.marks.deposition import (
     border_curvature,
     contact_blocks,
     deposit_marks,
+    frame_rates,
     imprint_radius,
     imprint_scale,
     lateral_offset,
     longitudinal_offset,
     mark_condition,
     prepare_track,
+    print_radius,
+    print_window,
+    printed_theta_S,
+    rolling_offset,
     shoulder_side,
 )
 from yawkit.marks.markset import MarkSet
@@ -47,6 +53,7 @@ from yawkit.marks.wheeltrack import (
 
 __all__ = [
     "CAR_WHEELS",
+    "KINEMATICS",
     "MARK_INPUT_COLUMNS",
     "WHEELTRACK_COLUMNS",
     "MarkSet",
@@ -60,6 +67,7 @@ __all__ = [
     "check_pitches",
     "contact_blocks",
     "deposit_marks",
+    "frame_rates",
     "imprint_radius",
     "imprint_scale",
     "is_wheel_id",
@@ -67,6 +75,10 @@ __all__ = [
     "longitudinal_offset",
     "mark_condition",
     "prepare_track",
+    "print_radius",
+    "print_window",
+    "printed_theta_S",
+    "rolling_offset",
     "shoulder_side",
     "tread_from_mapping",
     "uniform_pitches",

@@ -12,16 +12,46 @@ points along e_x, alpha = pi/2 straight down. A forward-rolling wheel
 (omega > 0) takes a block into the patch at alpha'_t (the front end, d_x > 0)
 and out at alpha''_t (the rear end).
 
-Imprint pitch. A block in the patch sits at d_x = r_s cot(alpha_k) ahead of Q
-(eq. 22), so its road velocity is v_Q - omega r_s / sin^2(alpha_k) e_x. Over
-its stay in the patch it moves, on average, like a point rolling at
-r_eff = r_s (cot alpha'_t - cot alpha''_t) / (alpha''_t - alpha'_t)
-(:func:`imprint_radius`), while consecutive blocks are laid down at the
-spacing v d_k / (r0 omega). The striations therefore obey eq. (11) with the
-imprint pitch T r_eff / r0 in place of T. With eqs. (15), (17), (19),
-r_eff ~ r0 - (2/3) dz: about 0.96 r0 for the paper's 205/55 R16 example
-(:func:`imprint_scale`); pass that ratio as ``imprint_scale`` to
-:func:`yawkit.slip.slips_from_striations` to invert marks from this model.
+Print kinematics (``kinematics``). The tire model (Rill's TMeasy, as in
+:mod:`yawkit.tire` and :mod:`yawkit.vehicle`) slides its patch at
+v - omega r_d e_x, with the dynamic rolling radius r_d = (2/3) r0 + (1/3) r_s
+~ r0 - (1/3) dz. The two kinematics differ in how a block crosses the patch:
+
+* ``"consistent"`` (default): block k passes the patch centre (alpha_k =
+  pi/2) and moves through the patch at the print radius r_p, d_x = r_p
+  (pi/2 - alpha_k), from +L_x/2 to -L_x/2, i.e. while |alpha_k - pi/2| <=
+  L_x / (2 r_p) (:func:`print_window`, :func:`rolling_offset`); alpha_0
+  still advances at omega (Code 5), so the tire prints one striation per
+  block as the rim turns. r_p = r_d (1 - side d_y omega_n / v_x)
+  (:func:`print_radius`): the shoulder at d_y from Q moves at
+  v_x - side d_y omega_n along e_x when the wheel yaws at omega_n, and r_p
+  gives it the tire model's longitudinal slip s_x = 1 - omega r_d / v_x.
+  A printing block's road velocity, averaged over its passage, is then
+  the tire model's slip velocity v_Q - omega r_d e_x (v_Q includes the
+  lateral deflection rate of the first-order tire, as Q carries y_e) up to
+  s_x d_y omega_n: exact when free rolling; a locked block stays on the rim.
+  The imprint pitch is T r_p / r0 ~ T r_d / r0 (:func:`imprint_scale`):
+  0.981 T for the paper's 205/55 R16 at 4.7 kN (r_d = 311.1 mm), times
+  1 + d_y kappa for the outer shoulder on a path of curvature kappa
+  (+0.2 % at d_y = 0.1 m and R = 50 m).
+* ``"paper"``: the literal eq. (22), d_x = r_s cot(alpha_k), inside the
+  boundary angles of eqs. (19), (20). The block's road velocity is v_Q -
+  omega r_s / sin^2(alpha_k) e_x; over its stay it moves like a point
+  rolling at r_eff = r_s (cot alpha'_t - cot alpha''_t) / (alpha''_t -
+  alpha'_t) ~ r0 - (2/3) dz (:func:`imprint_radius`), and the imprint pitch
+  is T r_eff / r0: 0.962 T for the 205/55 R16 at 4.7 kN (r_eff = 305.1 mm).
+  Against the tire model's r_d that is a longitudinal slip offset of
+  (r_d - r_eff)/r_d ~ dz / (3 r0) = +0.019 there. On full-model runs at
+  60 km/h (alpha 2-40 deg, F_z 0.5-1.5 F_z,nom) a free-rolling wheel's
+  striations lie 17 deg on average (up to 37 deg, worst at small alpha) from
+  the tire's slip direction (consistent: 0.03 deg, up to 0.12 deg), and the
+  inverted s_x reads +0.018 to +0.022 high (up to 0.030), i.e. lightly
+  braked (consistent: +0.0006 at most on average, 0.004 at worst)
+  (benchmarks/bench_mark_kinematics.py).
+
+With the consistent kinematics, theta and S at a station follow from the
+WheelTrack by the forward relations (eqs. 9, 11, 12):
+:func:`printed_theta_S` gives them without depositing a block.
 
 All functions take floats or arrays and broadcast; :func:`deposit_marks`
 runs the whole model on a WheelTrack.
@@ -284,12 +314,137 @@ def imprint_radius(rs, alpha_first, alpha_last) -> np.ndarray:
     return np.asarray(rs, float) * ratio
 
 
-def imprint_scale(Fz, r0, c_R) -> np.ndarray:
-    """Imprint pitch over tread pitch, r_eff / r0, from eqs. (15), (17), (19), (20).
+KINEMATICS: tuple[str, ...] = ("consistent", "paper")
+#: below this speed along e_x [m/s] the shoulder term of :func:`print_radius` is left out
+V_SHOULDER_MIN = 0.5
+#: bound of the shoulder term |d_y omega_n / v_x| of :func:`print_radius` [-]
+SHOULDER_MAX = 0.1
+
+
+def _check_kinematics(kinematics: str) -> None:
+    if kinematics not in KINEMATICS:
+        raise ValueError(f"kinematics must be 'consistent' or 'paper', got {kinematics!r}")
+
+
+def frame_rates(t, rQ, ex, ey):
+    """Velocity of Q along e_x and e_y and the yaw rate of the contact frame, per step.
+
+    Central differences (:func:`numpy.gradient`) of the WheelTrack's Q and
+    e_x; omega_n = (e_x x de_x/dt) . e_n with e_n = e_x x e_y. Q carries the
+    lateral tire deflection y_e, so its velocity includes the deflection rate.
+
+    Parameters
+    ----------
+    t : (N,) ndarray
+        Times [s].
+    rQ, ex, ey : (N, 3) ndarray
+        Contact point [m] and contact frame unit vectors in {I}.
+
+    Returns
+    -------
+    vx, vy, omega_n : (N,) ndarray
+        [m/s], [m/s], [rad/s]; zeros for a single step.
+    """
+    if t.size < 2:
+        z = np.zeros(t.shape)
+        return z, z.copy(), z.copy()
+    vQ = np.gradient(rQ, t, axis=0)
+    dex = np.gradient(ex, t, axis=0)
+    en = np.cross(ex, ey)
+    wn = np.einsum("ij,ij->i", np.cross(ex, dex), en)
+    return np.einsum("ij,ij->i", vQ, ex), np.einsum("ij,ij->i", vQ, ey), wn
+
+
+def print_radius(rd, side, dy, omega_n, vx) -> np.ndarray:
+    """Radius at which a shoulder block crosses the patch, consistent kinematics.
+
+    r_p = r_d (1 - side d_y omega_n / v_x): the shoulder at side d_y e_y
+    from Q moves along e_x at v_x - side d_y omega_n (rigid rotation of the
+    contact frame at omega_n about e_n), and r_p gives it the tire model's
+    longitudinal slip, 1 - omega r_p / (v_x - side d_y omega_n) = 1 - omega
+    r_d / v_x (the slips of Rill's TMeasy with r_d, eqs. 4-6 of the reference
+    paper). The shoulder term is left out below :data:`V_SHOULDER_MIN` and
+    bounded by :data:`SHOULDER_MAX` (a car spinning almost at rest).
+
+    Parameters
+    ----------
+    rd : float or ndarray
+        Dynamic rolling radius of the tire model [m].
+    side : float or ndarray
+        -1 right shoulder, +1 left (:func:`shoulder_side`).
+    dy : float or ndarray
+        Distance of the shoulder from Q across the wheel [m] (eq. 25 at d_x = 0).
+    omega_n, vx : float or ndarray
+        Yaw rate of the contact frame [rad/s], speed of Q along e_x [m/s].
+
+    Returns
+    -------
+    ndarray
+        r_p [m].
+    """
+    vx = np.asarray(vx, float)
+    fast = np.abs(vx) > V_SHOULDER_MIN
+    ratio = np.where(fast, np.asarray(dy, float) * omega_n / np.where(fast, vx, 1.0), 0.0)
+    ratio = np.clip(ratio, -SHOULDER_MAX, SHOULDER_MAX)
+    return np.asarray(rd, float) * (1.0 - np.asarray(side, float) * ratio)
+
+
+def print_window(Lx, r_p):
+    """Block angles between which a block is in the patch, consistent kinematics.
+
+    pi/2 -+ L_x / (2 r_p): a block moving through the patch at r_p omega
+    (:func:`rolling_offset`) enters at d_x = +L_x/2 and leaves at -L_x/2.
+    They replace eqs. (19), (20) of the reference paper, which hold for
+    eq. (22).
+
+    Parameters
+    ----------
+    Lx : float or ndarray
+        Patch length [m] (eq. 15).
+    r_p : float or ndarray
+        Print radius [m] (:func:`print_radius`).
+
+    Returns
+    -------
+    alpha_first, alpha_last : ndarray
+        [rad]; both pi/2 for an empty patch.
+    """
+    half = 0.5 * np.asarray(Lx, float) / np.asarray(r_p, float)
+    return 0.5 * np.pi - half, 0.5 * np.pi + half
+
+
+def rolling_offset(r_p, alpha_k) -> np.ndarray:
+    """Distance of block k ahead of Q along e_x, consistent kinematics.
+
+    d_x = r_p (pi/2 - alpha_k): the block moves through the patch at
+    r_p omega relative to Q, in place of eq. (22) of the reference paper.
+
+    Parameters
+    ----------
+    r_p : float or ndarray
+        Print radius [m] (:func:`print_radius`).
+    alpha_k : float or ndarray
+        Block angle [rad] (eq. 14).
+    """
+    return np.asarray(r_p, float) * (0.5 * np.pi - np.asarray(alpha_k, float))
+
+
+def imprint_scale(
+    Fz, r0, c_R, kinematics: str = "consistent", rd=None, curvature=0.0, dy=0.0
+) -> np.ndarray:
+    """Imprint pitch over tread pitch: the ratio the deposited marks obey eq. (11) with.
+
+    ``"consistent"`` kinematics: r_p / r0 with r_p = r_d (1 + d_y |kappa|)
+    (:func:`print_radius` for the outer shoulder, which prints, on a path of
+    curvature kappa), and r_d = (2/3) r0 + (1/3) r_s, r_s = r0 - F_z/c_R
+    (Rill's dynamic rolling radius, eq. 17) unless ``rd`` is given: 0.981
+    for the paper's 205/55 R16 example (F_z = 4700 N, c_R = 265 kN/m,
+    r0 = 0.317 m) on a straight path. ``"paper"``: r_eff / r0 from eqs. (15),
+    (17), (19), (20) (:func:`imprint_radius`), 0.962 for that example.
 
     Pass it as ``imprint_scale`` to :func:`yawkit.slip.slips_from_striations`
-    when inverting marks made by this model. For the paper's 205/55 R16
-    example (F_z = 4700 N, c_R = 265 kN/m, r0 = 0.317 m) it is about 0.962.
+    when inverting marks made by :func:`deposit_marks` with the same
+    kinematics.
 
     Parameters
     ----------
@@ -299,11 +454,25 @@ def imprint_scale(Fz, r0, c_R) -> np.ndarray:
         Unloaded radius [m].
     c_R : float or ndarray
         Radial stiffness [N/m].
+    kinematics : {"consistent", "paper"}
+        Print kinematics of :func:`deposit_marks`.
+    rd : float or ndarray, optional
+        The tire model's dynamic radius [m] (a WheelTrack's ``rd``); consistent only.
+    curvature : float or ndarray
+        Curvature kappa of the wheel's path [1/m]; consistent only (0).
+    dy : float or ndarray
+        Distance of the printing shoulder from Q [m], about half the tread
+        width; consistent only (0).
     """
+    _check_kinematics(kinematics)
+    r0 = np.asarray(r0, float)
+    rs = r0 - deflection(Fz, c_R)  # eq. (17)
+    if kinematics == "consistent":
+        r_d = (2.0 / 3.0) * r0 + rs / 3.0 if rd is None else np.asarray(rd, float)  # Rill
+        return r_d * (1.0 + np.asarray(dy, float) * np.abs(curvature)) / r0
     Lx = patch_length(Fz, r0, c_R)  # eq. (15)
-    rs = np.asarray(r0, float) - deflection(Fz, c_R)  # eq. (17)
     a1, a2 = boundary_angles(Lx, r0)  # eqs. (19), (20)
-    return imprint_radius(rs, a1, a2) / np.asarray(r0, float)
+    return imprint_radius(rs, a1, a2) / r0
 
 
 # ---------------------------------------------------------------------------
@@ -328,6 +497,7 @@ class WheelArrays:
     mu: np.ndarray
     camber: np.ndarray
     ye: np.ndarray
+    rd: np.ndarray
 
 
 def prepare_track(track: pd.DataFrame, source: str = "WheelTrack") -> list[WheelArrays]:
@@ -363,6 +533,7 @@ def prepare_track(track: pd.DataFrame, source: str = "WheelTrack") -> list[Wheel
                 col("mu"),
                 col("camber"),
                 col("ye"),
+                col("rd"),
             )
         )
     return out
@@ -399,6 +570,7 @@ def _deposit_wheel(
     mu: np.ndarray,
     alpha0: float,
     radii: str,
+    kinematics: str,
 ):
     n = offsets.size
     if radii == "tire":
@@ -418,12 +590,24 @@ def _deposit_wheel(
         )
     rs = r0 - dz  # eq. (17)
     Ly = patch_width(tread.width, w.camber)  # eq. (16)
-    a1, a2 = boundary_angles(Lx, r0)  # eqs. (19), (20)
+    side = shoulder_side(w.Fy)  # Code 4
+    kappa = border_curvature(w.ye, r0)  # eq. (21)
+    if kinematics == "paper":
+        r_p = None
+        a1, a2 = boundary_angles(Lx, r0)  # eqs. (19), (20)
+    else:
+        if not np.all(np.isfinite(w.rd) & (w.rd > 0)):
+            i = int(np.flatnonzero(~(np.isfinite(w.rd) & (w.rd > 0)))[0])
+            raise ValueError(
+                f"wheel {w.wheel}, t = {w.t[i]:g} s: column rd must be a positive radius [m] "
+                "for kinematics='consistent' (or use kinematics='paper')"
+            )
+        vx, _, wn = frame_rates(w.t, w.rQ, w.ex, w.ey)
+        r_p = print_radius(w.rd, side, lateral_offset(0.0, Ly, kappa), wn, vx)
+        a1, a2 = print_window(Lx, r_p)
     a0 = advance_alpha0(w.t, w.omega, alpha0)  # Code 5
     k_first, k_last, count, start, u = contact_blocks(a0, a1, a2, offsets)  # Codes 2, 3
     deposit = mark_condition(w.Fy, w.Fz, mu, p_percent)  # eq. (18)
-    side = shoulder_side(w.Fy)  # Code 4
-    kappa = border_curvature(w.ye, r0)  # eq. (21)
 
     # every (step, block) pair in the patch while eq. (18) holds
     steps = np.flatnonzero(deposit & (count > 0))
@@ -434,7 +618,10 @@ def _deposit_wheel(
     off2 = np.concatenate((offsets, offsets + TWO_PI))
     alpha_k = a1[step] + (off2[kk] - u[step])  # eq. (14), in [alpha'_t, alpha''_t]
     k = kk % n
-    dx = longitudinal_offset(rs[step], alpha_k)  # eq. (22)
+    if r_p is None:
+        dx = longitudinal_offset(rs[step], alpha_k)  # eq. (22)
+    else:
+        dx = rolling_offset(r_p[step], alpha_k)
     rB = _shoulder_point(w, step, dx, Ly, kappa, side)  # eqs. (25), (26)
 
     # striations: one block's successive positions while it stays in the patch
@@ -481,8 +668,13 @@ def _deposit_wheel(
     # borders (patch ends at the shoulder) and the centreline (d_x = 0)
     run = _runs(deposit, side)
     sel = run >= 0
-    front = _shoulder_point(w, sel, longitudinal_offset(rs[sel], a1[sel]), Ly, kappa, side)
-    rear = _shoulder_point(w, sel, longitudinal_offset(rs[sel], a2[sel]), Ly, kappa, side)
+    if r_p is None:
+        dx_front = longitudinal_offset(rs[sel], a1[sel])  # eq. (22)
+        dx_rear = longitudinal_offset(rs[sel], a2[sel])
+    else:  # the patch ends, +-L_x/2
+        dx_front, dx_rear = 0.5 * Lx[sel], -0.5 * Lx[sel]
+    front = _shoulder_point(w, sel, dx_front, Ly, kappa, side)
+    rear = _shoulder_point(w, sel, dx_rear, Ly, kappa, side)
     centre = _shoulder_point(w, sel, np.zeros(int(sel.sum())), Ly, kappa, side)
     ts, parts = w.t[sel], run[sel]
     borders = pd.DataFrame(
@@ -518,6 +710,108 @@ def _deposit_wheel(
 MuSpec = float | str | Callable[[np.ndarray, np.ndarray], np.ndarray] | None
 
 
+def printed_theta_S(
+    track: pd.DataFrame | list[WheelArrays],
+    tread_pitch: float,
+    tread: Tread | None = None,
+    kinematics: str = "consistent",
+    p_percent: float = 95.0,
+    mu: MuSpec = None,
+) -> pd.DataFrame:
+    """Theta and S a wheel prints at every WheelTrack row, without depositing blocks.
+
+    The forward relations of the reference paper on the velocity triangle of
+    the printing shoulder: its velocity along the mark v_sh = v_Q - side d_y
+    omega_n e_x (v_Q and omega_n from :func:`frame_rates`, d_y = L_y/2 of
+    eq. 16), the block's slip velocity v_sh - omega r_p e_x with the print
+    radius r_p of the kinematics (:func:`print_radius`, or r_eff of
+    :func:`imprint_radius` for ``"paper"``). Then tan(alpha) = |v_y| / v_sh,x,
+    s_x = 1 - omega r_p / v_sh,x, tan(phi) = tan(alpha) / s_x (eq. 9),
+    theta = phi - alpha (eq. 12) and S = T (r_p / r0) sin(phi) / sin(theta)
+    (eq. 11 with the imprint pitch). With the consistent kinematics s_x is the
+    tire model's 1 - omega r_d / v_x. The striations :func:`deposit_marks`
+    lays down with the same kinematics have these theta and S (within the
+    change of the slips over a block's passage), so a fit can compare with
+    measured marks at every evaluation and deposit blocks only for figures.
+
+    Parameters
+    ----------
+    track : DataFrame or list of WheelArrays
+        A WheelTrack (DESIGN.md), or :func:`prepare_track` output.
+    tread_pitch : float
+        Mean tread pitch T on the unloaded tire [m].
+    tread : Tread, optional
+        The tread of :func:`deposit_marks`: its width gives d_y, its r0 the
+        radius T belongs to, and with ``"paper"`` its r0 and c_R give r_eff
+        (required then). Without it d_y = 0 and r0 is the WheelTrack's.
+    kinematics : {"consistent", "paper"}
+        As in :func:`deposit_marks`.
+    p_percent : float
+        p% of eq. (18) [%], for the ``deposit`` mask.
+    mu : None, float or callable
+        Friction of eq. (18), as in :func:`deposit_marks`.
+
+    Returns
+    -------
+    DataFrame
+        One row per WheelTrack row (wheel by wheel, in time order): ``wheel,
+        t, alpha`` [rad] (heading to the mark tangent), ``s_x, phi, theta``
+        [rad], ``S`` [m], ``imprint_scale`` (r_p / r0), ``shoulder`` and
+        ``deposit`` (eq. 18). theta, S and phi are NaN where the wheel does
+        not move forward along e_x (v_sh,x <= 0) or theta = 0 with alpha = 0.
+    """
+    _check_kinematics(kinematics)
+    if kinematics == "paper" and tread is None:
+        raise ValueError("printed_theta_S: kinematics='paper' needs the tread (r0, c_R)")
+    if not (np.isfinite(tread_pitch) and tread_pitch > 0):
+        raise ValueError(f"tread_pitch must be a positive pitch [m], got {tread_pitch!r}")
+    wheels = prepare_track(track) if isinstance(track, pd.DataFrame) else list(track)
+    parts = []
+    for w in wheels:
+        side = shoulder_side(w.Fy)  # Code 4
+        width = 0.0 if tread is None else tread.width
+        dy = 0.5 * patch_width(width, w.camber)  # eq. (16); eq. (25) at d_x = 0
+        vx, vy, wn = frame_rates(w.t, w.rQ, w.ex, w.ey)
+        r0 = w.r0 if tread is None else np.full(w.t.shape, tread.r0)
+        shoulder = print_radius(1.0, side, dy, wn, vx)  # v_sh,x / v_x
+        v_sh = vx * shoulder
+        if kinematics == "paper":
+            Lx = patch_length(w.Fz, tread.r0, tread.c_R)  # eq. (15)
+            rs = tread.r0 - deflection(w.Fz, tread.c_R)  # eq. (17)
+            r_p = imprint_radius(rs, *boundary_angles(Lx, tread.r0))  # eqs. (19), (20), (22)
+        else:
+            r_p = w.rd * shoulder
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fwd = v_sh > 0
+            alpha = np.where(fwd, np.arctan2(np.abs(vy), v_sh), np.nan)
+            s_x = np.where(fwd, 1.0 - w.omega * r_p / np.where(fwd, v_sh, 1.0), np.nan)
+            phi = np.arctan2(np.abs(vy), v_sh - w.omega * r_p)  # eq. (9): tan phi = tan a / s_x
+            phi = np.where(fwd, phi, np.nan)
+            theta = phi - alpha  # eq. (12)
+            scale = r_p / r0
+            S = tread_pitch * scale * np.sin(phi) / np.sin(theta)  # eq. (11)
+            bad = ~(theta > 0)
+            theta = np.where(np.isfinite(theta) & (theta >= 0), theta, np.nan)
+            S = np.where(bad, np.nan, S)
+        parts.append(
+            pd.DataFrame(
+                {
+                    "wheel": w.wheel,
+                    "t": w.t,
+                    "alpha": alpha,
+                    "s_x": s_x,
+                    "phi": phi,
+                    "theta": theta,
+                    "S": S,
+                    "imprint_scale": scale,
+                    "shoulder": np.where(side == RIGHT, "right", "left"),
+                    "deposit": mark_condition(w.Fy, w.Fz, _mu_for(w, mu), p_percent),  # eq. (18)
+                }
+            )
+        )
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
 def _mu_for(w: WheelArrays, mu: MuSpec) -> np.ndarray:
     if mu is None:
         return w.mu
@@ -540,6 +834,7 @@ def deposit_marks(
     mu: MuSpec = None,
     alpha0: float | Mapping[str, float] = 0.0,
     radii: str = "tire",
+    kinematics: str = "consistent",
 ) -> MarkSet:
     """Deposit striated yaw marks from a WheelTrack: Section 5 of the reference paper.
 
@@ -570,6 +865,14 @@ def deposit_marks(
         the tread's r0 and c_R, as in Section 5.2. ``"track"``: the
         WheelTrack's own r0 and rs (dz = r0 - rs) in eq. (15), for a
         simulator with a non-linear radial stiffness.
+    kinematics : {"consistent", "paper"}
+        How a block crosses the patch (module notes). ``"consistent"``
+        (default): at the print radius r_p ~ r_d of the WheelTrack's ``rd``
+        (:func:`print_radius`), so the striations follow the tire model's
+        slip velocity and obey eq. (11) with the imprint pitch T r_p / r0
+        (about 0.98 T). ``"paper"``: the literal eq. (22) with eqs. (19), (20),
+        printing at r_eff ~ r0 - (2/3) dz (about 0.96 T); a free-rolling
+        wheel then prints as if braked by s_x ~ dz / (3 r0) (~ +0.02).
 
     Returns
     -------
@@ -585,12 +888,15 @@ def deposit_marks(
         raise ValueError(f"p_percent must lie in [0, 100] %, got {p_percent!r}")
     if radii not in ("tire", "track"):
         raise ValueError(f"radii must be 'tire' or 'track', got {radii!r}")
+    _check_kinematics(kinematics)
     wheels = prepare_track(track) if isinstance(track, pd.DataFrame) else list(track)
     offsets = tread.offsets
     parts = []
     for w in wheels:
         a0 = alpha0.get(w.wheel, 0.0) if isinstance(alpha0, Mapping) else float(alpha0)
-        parts.append(_deposit_wheel(w, tread, offsets, p_percent, _mu_for(w, mu), a0, radii))
+        parts.append(
+            _deposit_wheel(w, tread, offsets, p_percent, _mu_for(w, mu), a0, radii, kinematics)
+        )
     if not parts:
         return MarkSet.empty()
     tables = [pd.concat(list(p), ignore_index=True) for p in zip(*parts, strict=True)]
@@ -602,5 +908,6 @@ def deposit_marks(
         "width": tread.width,
         "pitches": tread.pitches.tolist(),
         "radii": radii,
+        "kinematics": kinematics,
     }
     return MarkSet(*tables, params=params)
