@@ -192,12 +192,24 @@ def critical_speeds(measured: dict, cf: CaseFile, mu: float, mu_sd: float) -> pd
 
 
 def simulate_case(sim_case, settings: Settings, model: str, progress: Progress = _quiet):
-    """Step 4: simulate the case's maneuver with the slider's mu and v0."""
+    """Step 4: simulate the case's maneuver with the slider's mu and v0.
+
+    The mu is what the analyst measured ([road] mu, of the kind ``mu_kind``):
+    the tire is re-referenced per wheel so that it reaches that mu at the
+    wheel's static load (:func:`yawkit.tire.road.scale_to_road`).
+    """
     from yawkit.vehicle import simulate
+    from yawkit.vehicle._tires import road_tires
 
     man = dataclasses.replace(sim_case.maneuver, v0=settings.v0, mu=settings.mu)
-    progress(f"simulating ({model} model, v0 = {settings.v0 * 3.6:.1f} km/h, mu = {settings.mu:g})")
-    return simulate(sim_case.vehicle, sim_case.tire, man, model, sim_case.dt_out)
+    kind = getattr(sim_case, "mu_kind", "peak")
+    progress(
+        f"simulating ({model} model, v0 = {settings.v0 * 3.6:.1f} km/h, "
+        f"{kind} mu = {settings.mu:g})"
+    )
+    # the case's mu is what the analyst measured: each wheel reaches it at its static load
+    tires = road_tires(sim_case.vehicle, sim_case.tire, settings.mu, kind)
+    return simulate(sim_case.vehicle, tires, man, model, sim_case.dt_out)
 
 
 def case_tread(tire, settings: Settings):
@@ -281,7 +293,14 @@ class CaseAnalysis:
         )
         self.default_tread_pitch = float(np.mean(tire.pitches))
         #: print kinematics of the deposition ([deposition] kinematics)
-        self.kinematics = str(getattr(self.file, "kinematics", "consistent"))
+        kin = getattr(self.file, "kinematics", None)
+        if kin is None:  # until the case schema declares it: read the raw table
+            kin = (self.file.raw.get("deposition") or {}).get("kinematics", "consistent")
+        if kin not in ("consistent", "paper"):
+            raise ValueError(
+                f'{self.path}: [deposition] kinematics must be "consistent" or "paper", got {kin!r}'
+            )
+        self.kinematics = str(kin)
         # fixed by the vehicle, the tire and the kinematics of the case: computed once
         self.imprint_scales = imprint_scales(self.sim_case.vehicle, tire, self.kinematics)
         self._memo: dict[str, tuple[object, object]] = {}

@@ -25,9 +25,13 @@ Layout (every path is relative to the case file)::
     [tire]     file = "tire.toml"
     [maneuver] ...              # see yawkit.vehicle.simulate (v0_km_h, steer_deg, ...)
     [road]     mu = 0.95, mu_sd = 0.05 (optional)
+               mu_kind = "peak"  # or "sliding": what the analyst measured on site;
+                                 # the tire is scaled so that the model reaches mu at
+                                 # the static wheel load (yawkit.tire.road.scale_to_road)
 
     [deposition]                # the mark model, eq. (18)
     p_percent = 95
+    kinematics = "consistent"   # or "paper" (literal eq. 22); see yawkit.marks.deposit_marks
 
     [analysis]                  # all optional
     model = "full"              # or "fast"

@@ -66,6 +66,7 @@ from yawkit.tire.params import (
     save_tire,
 )
 from yawkit.tire.patch import boundary_angles, deflection, patch_length, patch_width
+from yawkit.tire.road import MU_KINDS, friction_ratio, scale_to_road
 from yawkit.tire.tmeasy import (
     DynamicForces,
     Slips,
@@ -86,6 +87,7 @@ from yawkit.tire.tmeasy import (
 )
 
 __all__ = [
+    "MU_KINDS",
     "CallableRoad",
     "ContactGeometry",
     "DynamicForces",
@@ -105,6 +107,7 @@ __all__ = [
     "deflection",
     "design_slips",
     "dynamic_forces",
+    "friction_ratio",
     "load_dependent",
     "load_tire",
     "overturning_moment",
@@ -114,6 +117,7 @@ __all__ = [
     "pneumatic_trail",
     "rolling_resistance",
     "save_tire",
+    "scale_to_road",
     "slips",
     "static_deflection",
     "steady_forces",

@@ -70,6 +70,56 @@ def _packed(tires: tuple):
     return P, P.as_column()
 
 
+def road_tires(vehicle, tire, mu: float, mu_kind: str = "peak") -> list[TireParams]:
+    """One tire per wheel (FL, FR, RL, RR) re-referenced to the road the analyst measured.
+
+    :func:`yawkit.tire.road.scale_to_road` at each wheel's static load: run on
+    the road mu, each wheel reaches mu (peak F_M/F_z or sliding F_S/F_z, as
+    ``mu_kind`` says) at its static load.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+    tire : TireParams or sequence of 4
+        As the files give them.
+    mu : float
+        Measured road friction [-].
+    mu_kind : {"peak", "sliding"}
+    """
+    from yawkit.tire.road import scale_to_road
+
+    tires = [tire] * 4 if isinstance(tire, TireParams) else list(tire)
+    loads = vehicle.static_loads()
+    return [scale_to_road(t, mu, mu_kind, fz) for t, fz in zip(tires, loads, strict=True)]
+
+
+def lateral_friction(tires: TireSet, Fz, mu) -> np.ndarray:
+    """The lateral friction limit F_yM / F_z each wheel reaches at its load on the road mu.
+
+    Rill's load and friction laws (:func:`yawkit.tire.tmeasy.load_dependent`):
+    the friction coefficient of eq. (18) of the reference paper for a
+    load-sensitive tire. Flat time-major arrays of n = 4 k wheels.
+
+    Parameters
+    ----------
+    tires : TireSet
+    Fz : (4 k,) ndarray
+        Wheel loads [N].
+    mu : float
+        Road friction [-] (the maneuver's).
+
+    Returns
+    -------
+    (4 k,) ndarray
+        F_yM / F_z [-]; for a lifted wheel (F_z <= 0) the value at a tiny load.
+    """
+    Fz = np.asarray(Fz, float)
+    P = tires.arrays(Fz.size // 4)
+    Fz_pos = np.maximum(Fz, 1.0)
+    Q, _ = tmeasy.load_dependent(P, Fz_pos, mu)  # eq. Rill load and friction laws
+    return Q[4] / Fz_pos
+
+
 def contact_frame(tires: TireSet, k: int, r_O: np.ndarray, e_yR: np.ndarray, road):
     """Contact geometry of n = 4 k wheels: :func:`yawkit.tire.contact.contact_geometry`.
 

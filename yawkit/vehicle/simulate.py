@@ -31,7 +31,15 @@ photo and marks of a case, are ignored here)::
     yaw0_deg = 0.0
     dt_out = 0.001              # output step [s]
     [road]
-    mu = 0.95
+    mu = 0.95                   # the friction measured on site [-]
+    mu_kind = "peak"            # or "sliding" (skid test, drag sled)
+
+The road's mu is what the analyst measured: :func:`run_case` re-references
+the tire (:func:`yawkit.tire.road.scale_to_road`) so that each wheel reaches
+that mu at its static load, as its peak F_M/F_z (``mu_kind = "peak"``) or
+its sliding F_S/F_z (``"sliding"``). The WheelTrack's ``mu`` column is the
+lateral friction limit F_yM/F_z each tire reaches at its current load on that
+road, which eq. (18) of the reference paper compares F_y with.
 """
 
 from __future__ import annotations
@@ -43,6 +51,7 @@ import numpy as np
 
 from yawkit.io.tomlio import load_toml
 from yawkit.tire.params import TireParams, load_tire
+from yawkit.vehicle import _tires
 from yawkit.vehicle._integrate import integrate
 from yawkit.vehicle.full import FullModel
 from yawkit.vehicle.maneuver import Maneuver, TimeTable, read_maneuver_csv
@@ -152,6 +161,8 @@ def simulate(
         f_single=getattr(mdl, "rhs1", None),
     )
     body, wheels = model_tables(mdl, t, Y, mdl.tires.r0, maneuver.mu)
+    # eq. (18)'s friction: the lateral limit each tire reaches at its load on this road
+    wheels["mu"] = _tires.lateral_friction(mdl.tires, wheels["Fz"].to_numpy(), maneuver.mu)
     meta = {"vehicle": vehicle.name, "maneuver": maneuver.name, "states": Y}
     return SimResult(body, wheels, model, stats, meta)
 
@@ -177,7 +188,8 @@ _MANEUVER_KEYS = {
     "yaw0_deg",
     "dt_out",
 }
-_ROAD_KEYS = {"mu"}
+_ROAD_KEYS = {"mu", "mu_kind", "mu_sd"}
+MU_KINDS = ("peak", "sliding")
 
 
 @dataclass(frozen=True)
@@ -189,6 +201,12 @@ class Case:
     maneuver: Maneuver
     dt_out: float
     path: Path
+    #: what the case's [road] mu is: "peak" or "sliding" friction measured on site
+    mu_kind: str = "peak"
+
+    def road_tires(self) -> list[TireParams]:
+        """The four tires re-referenced to the measured road (see :func:`run_case`)."""
+        return _tires.road_tires(self.vehicle, self.tire, self.maneuver.mu, self.mu_kind)
 
 
 def _file(section: dict, name: str, base: Path, where: str) -> Path:
@@ -289,10 +307,14 @@ def load_case(path) -> Case:
         raise ValueError(f"{where}: [road] must be a table")
     man = maneuver_from_mapping(data["maneuver"], road, base, where)
     dt_out = _num(data["maneuver"], "dt_out", DT_OUT, where)
-    return Case(vehicle, tire, man, dt_out, path)
+    kind = road.get("mu_kind", "peak")
+    if kind not in MU_KINDS:
+        raise ValueError(f'{where}: [road] mu_kind must be "peak" or "sliding", got {kind!r}')
+    return Case(vehicle, tire, man, dt_out, path, kind)
 
 
 def run_case(path, model: str = "full", progress: bool = False) -> SimResult:
     """Load a case file and simulate it."""
     case = load_case(path)
-    return simulate(case.vehicle, case.tire, case.maneuver, model, case.dt_out, progress=progress)
+    tires = case.road_tires()  # [road] mu is what the analyst measured (mu_kind)
+    return simulate(case.vehicle, tires, case.maneuver, model, case.dt_out, progress=progress)
