@@ -188,7 +188,11 @@ def _inverted(W, tread, wheels, kinematics):
         sim = simulated_at_stations(marks, wheel, st_xy, turn, window=WINDOW)
         i, ok = _selected(rows, t_st)
         ok &= t_st > 1.1  # after the torque ramps (0.8-1.0 s) have settled
-        alpha, s_x, _, _ = triangle(rows)
+        alpha, s_x, phi, _ = triangle(rows)
+        # well conditioned: phi at least 10 deg away from free rolling (90 deg), where
+        # eq. (11) amplifies any error in S without bound (README, Conditioning)
+        ok &= np.abs(phi[i] - 0.5 * np.pi) > np.radians(10.0)
+        ok &= t_st < t_st.max() - 0.1  # whole averaging windows before the run ends
         # slowly varying: the truth changes little over the window (a linear trend
         # averages out in the centred window)
         t_lo = np.interp(s_st - 0.5 * WINDOW, s_arc, tc)

@@ -142,3 +142,40 @@ def test_patch_length_of_shipped_sets_at_nominal_load(base):
     # eq. (15) with the paper's 205/55 R16 data: Fz = 4700 N gives L_x ~ 0.15 m
     P = base.arrays(1)
     assert patch_length(4700.0, P.r0, P.c_R)[0] == pytest.approx(0.15, abs=5e-4)
+
+
+# -- issue 11, section 6: the characteristic holds over the whole load range -------------
+
+
+def _rill_quadratic(pair, z):
+    """Rill's degressive load law through Y(F_z,nom) and Y(2 F_z,nom), by hand."""
+    y1, y2 = pair
+    return z * (2 * y1 - y2 / 2 - (y1 - y2 / 2) * z)
+
+
+def _rill_linear(pair, z):
+    y1, y2 = pair
+    return y1 + (y2 - y1) * (z - 1.0)
+
+
+@pytest.mark.parametrize("name", builtin_tires())
+def test_shipped_sets_hold_from_0_1_to_2_5_Fz_nom(name):
+    # F_S <= F_M and Rill's dF0 >= 2 F_M / s_M, from the files' pairs by hand
+    t = builtin_tire(name)
+    z = np.linspace(0.1, 2.5, 481)
+    for ax in ("x", "y"):
+        F_M = _rill_quadratic(getattr(t, f"F{ax}_M"), z)
+        F_S = _rill_quadratic(getattr(t, f"F{ax}_S"), z)
+        dF0 = _rill_quadratic(getattr(t, f"dF{ax}0"), z)
+        s_M = _rill_linear(getattr(t, f"s{ax}_M"), z)
+        assert np.all(F_S <= F_M), ax
+        assert np.all(dF0 >= 2 * F_M / s_M), ax
+
+
+def test_rills_pairs_fail_the_load_range_check(base):
+    # Rill's example pairs (F_xS = 4.25/7.6 kN, dF_x0 = 120/200 kN): F_S > F_M below
+    # 2.48 kN and dF0 < 2 F_M/s_M above 9.88 kN (issue 11)
+    with pytest.raises(ValueError, match=r"Fx_S: the sliding force exceeds .* F_z = 400 N"):
+        base.replace(Fx_S=(4250.0, 7600.0))
+    with pytest.raises(ValueError, match=r"dFx0 = .* at F_z = 99\d\d N violates Rill"):
+        base.replace(dFx0=(120000.0, 200000.0))

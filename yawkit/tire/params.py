@@ -38,6 +38,8 @@ import numpy as np
 
 from yawkit.io.tomlio import dump_toml, load_toml
 
+#: Loads, in F_z,nom, over which the characteristic must be valid (issue 11, sec. 6).
+LOAD_RANGE = (0.1, 2.5)
 #: Parameters given at (Fz_nom, 2 Fz_nom) with a degressive (quadratic) load law.
 QUADRATIC = ("dFx0", "Fx_M", "Fx_S", "dFy0", "Fy_M", "Fy_S")
 #: Parameters given at (Fz_nom, 2 Fz_nom) with a linear load law.
@@ -234,6 +236,7 @@ class TireParams:
         self._check_vertical()
         self._check_tread()
         self._check_characteristics()
+        self._check_load_range()
 
     # -- validation helpers -------------------------------------------------
     def _check_vertical(self) -> None:
@@ -315,6 +318,39 @@ class TireParams:
             if self.sy0[i] <= 0.0 or self.syE[i] <= self.sy0[i]:
                 raise ValueError(
                     f"sy0, syE at {load}: need 0 < s_y0 < s_yE, got {self.sy0[i]}, {self.syE[i]}"
+                )
+
+    def _check_load_range(self) -> None:
+        """F_S <= F_M and Rill's dF0 >= 2 F_M / s_M over the whole load range of a yaw.
+
+        The two given loads do not settle it: Rill's degressive load law can
+        put F_S above F_M, or the slope below 2 F_M / s_M, between or beyond
+        them. Checked on the model's own load laws
+        (:func:`yawkit.tire.tmeasy.load_dependent`) at loads from
+        :data:`LOAD_RANGE` [0] to [1] times F_z,nom (inner wheels of a yaw
+        carry 0.2 F_z,nom, outer ones over 2 F_z,nom).
+        """
+        from yawkit.tire.tmeasy import load_dependent
+
+        z = np.linspace(LOAD_RANGE[0], LOAD_RANGE[1], 121)
+        Fz = z * self.Fz_nom
+        Q, S = load_dependent(pack_tires([self] * z.size), Fz)  # eq. Rill load laws
+        for axis, (dF0, F_M, F_S), s_M in (("x", Q[0:3], S[0]), ("y", Q[3:6], S[2])):
+            bad = F_S > F_M * (1.0 + 1e-9)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise ValueError(
+                    f"F{axis}_S: the sliding force exceeds the maximum F{axis}_M at "
+                    f"F_z = {Fz[i]:.0f} N ({F_S[i]:.0f} > {F_M[i]:.0f} N); it must not "
+                    f"anywhere in {LOAD_RANGE[0]:g}-{LOAD_RANGE[1]:g} F_z,nom (Rill's load law)"
+                )
+            bad = dF0 < 2.0 * F_M / s_M * (1.0 - 1e-9)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise ValueError(
+                    f"dF{axis}0 = {dF0[i]:.6g} N at F_z = {Fz[i]:.0f} N violates Rill's "
+                    f"constraint dF0 >= 2 F_M / s_M = {2.0 * F_M[i] / s_M[i]:.6g} N, which must "
+                    f"hold in {LOAD_RANGE[0]:g}-{LOAD_RANGE[1]:g} F_z,nom (Rill's load laws)"
                 )
 
     # -- convenience ----------------------------------------------------------

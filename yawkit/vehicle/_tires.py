@@ -93,6 +93,36 @@ def road_tires(vehicle, tire, mu: float, mu_kind: str = "peak") -> list[TirePara
     return [scale_to_road(t, mu, mu_kind, fz) for t, fz in zip(tires, loads, strict=True)]
 
 
+def coasting_spin(tires: TireSet, vx, r_d, r_s, Fz, mu):
+    """Spin and longitudinal force of each wheel rolling freely, its rolling resistance carried.
+
+    The wheel's moment balance without acceleration, r_s F_x = M_y with Rill's
+    M_y = -f_R r0 F_z, gives F_x; in the linear range of the longitudinal
+    characteristic F_x = dF_x0 s (Rill, TMeasy), so the slip is s = F_x /
+    dF_x0 and, from Rill's s = (r_d Omega - v_x) / (r_d |Omega| + v_N), the
+    spin Omega = (v_x + s v_N) / (r_d (1 - s)). Starting there, a model runs
+    without a force transient.
+
+    Parameters
+    ----------
+    tires : TireSet
+    vx, r_d, r_s, Fz : (4,) ndarray
+        Speed of the rim contact point along e_x [m/s], dynamic and loaded radius
+        [m], wheel load [N] of the four wheels.
+    mu : float
+        Road friction [-].
+
+    Returns
+    -------
+    omega, Fx : (4,) ndarray
+        [rad/s], [N].
+    """
+    P = tires.P
+    Fx = -P.fR_r0 * Fz / r_s  # eq. Rill rolling resistance, r_s F_x = M_y
+    s = Fx / tmeasy.load_dependent(P, Fz, mu)[0][0]  # eq. Rill: F_x = dF_x0 s
+    return (vx + s * P.v_N) / (r_d * (1.0 - s)), Fx
+
+
 def lateral_friction(tires: TireSet, Fz, mu) -> np.ndarray:
     """The lateral friction limit F_yM / F_z each wheel reaches at its load on the road mu.
 

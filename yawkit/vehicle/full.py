@@ -419,9 +419,17 @@ class FullModel:
         y[2] = self.vp.cg_height + pS[2]
         y[5] = man.yaw0
         y[6] = man.v0
-        # free rolling: Omega = v0 / r_d at the design pose
+        # free rolling, each wheel on its own: Omega_i = v_x,i / r_d,i at the design pose,
+        # with v_x,i the speed of the rim contact point along the wheel's e_x (toe, camber
+        # and the load make r_d and v_x differ from wheel to wheel; one spin for all
+        # left a 10-120 N force transient for some 50 ms)
         out = self.evaluate(np.zeros(1), y[None, :], outputs=True)[1]
-        y[_OM] = man.v0 / out["rd"][0, 0]  # r_d of the front left wheel
+        # ... with the small braking slip that carries the rolling resistance, and the
+        # tire deflection already at that force (else a ~20 N force transient)
+        y[_OM], Fx = _tires.coasting_spin(
+            self.tires, out["wvx"][:, 0], out["rd"][:, 0], out["rs"][:, 0], out["Fz"][:, 0], self.mu
+        )
+        y[_XE] = Fx / self.tires.P.c_x  # F_x = c_x x_e with the deflection at rest (Rill)
         return y
 
     def _road_plane(self, rS, A, s, eA):

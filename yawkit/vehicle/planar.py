@@ -172,7 +172,10 @@ class PlanarModel:
         y = np.zeros(N_STATE)
         y[0], y[1], y[2] = man.x0, man.y0, man.yaw0
         y[3] = man.v0
-        y[6:10] = man.v0 / self.rd0
+        # each wheel free rolling at its own r_d, its rolling resistance carried
+        y[6:10] = _tires.coasting_spin(
+            self.tires, np.full(4, man.v0), self.rd0, self.rs0, self.F0, self.mu
+        )[0]
         return y
 
     def evaluate(self, t, Y: np.ndarray, outputs: bool = False, rates: bool = True):
