@@ -67,15 +67,34 @@ def _quiet(_msg: str) -> None:
 # ---------------------------------------------------------------------------
 
 
-def load_georef(cf: CaseFile):
-    """The photo's georeference: its world file or its two scale points."""
-    from yawkit.io.georef import read_scale_points, read_world_file
+#: longest side of the photo shown in figures [px]; larger photos are shown by an overview
+OVERVIEW_PX = 8000
 
-    return read_world_file(cf.world) if cf.world is not None else read_scale_points(cf.scale_points)
+
+def load_georef(cf: CaseFile):
+    """The photo's georeference: its world file, its two scale points or the GeoTIFF's own."""
+    from yawkit.io.georef import read_scale_points, read_world_file
+    from yawkit.io.raster import open_raster
+
+    if cf.world is not None:
+        return read_world_file(cf.world)
+    if cf.scale_points is not None:
+        return read_scale_points(cf.scale_points)
+    with open_raster(cf.image) as src:
+        if src.georef is None:
+            raise ValueError(f"{cf.image}: no embedded georeference; give a world file")
+        return src.georef
 
 
 def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict:
     """Step 1: measure every mark of the case (no inversion yet).
+
+    Parameters
+    ----------
+    cf : CaseFile
+    image : RasterSource or ndarray, optional
+        The photo; by default it is opened as a raster source, so that only
+        the windows round the marks are read.
 
     Returns
     -------
@@ -83,14 +102,28 @@ def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict
         Keyed by wheel id.
     """
     from yawkit.imaging.measure import measure
-    from yawkit.io.images import read_image
+    from yawkit.io.centerlines import read_centerline
+    from yawkit.io.raster import open_raster
 
     georef = load_georef(cf)
-    img = read_image(cf.image) if image is None else image
+    img = open_raster(cf.image) if image is None else image
     out = {}
-    for m in cf.marks:
-        progress(f"measuring the {m.wheel} mark ({m.centerline.name})")
-        out[m.wheel] = measure(img, georef, m.centerline, turn=m.turn, step=m.step, pixels=m.pixels)
+    try:
+        for m in cf.marks:
+            progress(f"measuring the {m.wheel} mark ({m.centerline.name})")
+            pts = read_centerline(m.centerline, m.pixels, crs=cf.crs, wheel=m.wheel)
+            out[m.wheel] = measure(
+                img,
+                georef,
+                pts,
+                turn=m.turn,
+                step=m.step,
+                pixels=m.pixels,
+                centerline_name=str(m.centerline),
+            )
+    finally:
+        if image is None:
+            img.close()
     return out
 
 
@@ -293,23 +326,37 @@ class CaseAnalysis:
         return value
 
     # -- steps -----------------------------------------------------------
-    def image(self):
-        from yawkit.io.images import read_image
+    def raster(self):
+        """The photo opened by windows (:class:`yawkit.io.raster.RasterSource`)."""
+        from yawkit.io.raster import open_raster
 
-        return self._cached("image", (), lambda: read_image(self.file.image, grey=False))
+        return self._cached("raster", (), lambda: open_raster(self.file.image))
+
+    def overview(self):
+        """(image, georef) of the photo for figures: whole up to OVERVIEW_PX, decimated beyond."""
+
+        def run():
+            img, k = self.raster().overview(OVERVIEW_PX, grey=False)
+            return img, self.georef().decimated(k)
+
+        return self._cached("overview", (), run)
+
+    def image(self):
+        """The photo as shown in figures (BGR; an overview of a large photo)."""
+        return self.overview()[0]
 
     def georef(self):
         return self._cached("georef", (), lambda: load_georef(self.file))
 
+    @property
+    def crs(self) -> str | None:
+        """The photo's CRS ("EPSG:nnnn" or WKT), None when unknown."""
+        return self.file.crs
+
     def measurements(self) -> dict:
-        import cv2
-
-        def run():
-            img = self.image()
-            grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY) if img.ndim == 3 else img
-            return measure_marks(self.file, grey, self.progress)
-
-        return self._cached("measure", (), run)
+        return self._cached(
+            "measure", (), lambda: measure_marks(self.file, self.raster(), self.progress)
+        )
 
     def slips(self) -> dict:
         T = self.tread_pitch
@@ -362,7 +409,7 @@ class CaseAnalysis:
         ov = self._memo.get("overlay", (None, None))[1]
         if ov is None:
             kwargs.setdefault("view", "photo")
-            ov = MarkOverlay(self.image(), self.georef(), ms, **kwargs)
+            ov = MarkOverlay(*self.overview(), ms, **kwargs)
             self._memo["overlay"] = (id(ms), ov)
         elif self._memo["overlay"][0] != id(ms):
             ov.set_markset(ms)

@@ -494,8 +494,12 @@ def _add_measure(sub) -> None:
             "that cannot be measured stay with NaN and a reason."
         ),
     )
-    p.add_argument("image", help="orthophoto (JPEG, PNG or TIFF; EXIF orientation ignored)")
-    geo = p.add_mutually_exclusive_group(required=True)
+    p.add_argument(
+        "image",
+        help="orthophoto: a GeoTIFF (its georeference and CRS are used), or JPEG/PNG/TIFF "
+        "with --world or --scale-points (EXIF orientation ignored)",
+    )
+    geo = p.add_mutually_exclusive_group()
     geo.add_argument("--world", help="world file (.jgw/.pgw/.tfw/.wld)")
     geo.add_argument(
         "--scale-points", help="CSV col,row,distance_m: two image points a known distance apart"
@@ -503,8 +507,10 @@ def _add_measure(sub) -> None:
     p.add_argument(
         "--centerline",
         required=True,
-        help="CSV of x,y world points [m] along the mark in the direction of travel",
+        help="the mark's clicked centreline in the direction of travel: CSV x,y [m] "
+        "(or col,row with --pixels; ',' or ';' separated), GeoJSON LineString or DXF polyline",
     )
+    p.add_argument("--layer", help="DXF layer of the centreline polyline")
     p.add_argument(
         "--pixels", action="store_true", help="the centreline CSV holds pixel col,row instead"
     )
@@ -549,7 +555,9 @@ def _run_measure(args) -> None:
     from pathlib import Path
 
     from yawkit.imaging.measure import measure
+    from yawkit.io.centerlines import read_centerline
     from yawkit.io.georef import read_scale_points, read_world_file
+    from yawkit.io.raster import FORMAT_NAMES, open_raster
 
     if args.step <= 0:
         raise UsageError(f"--step must be positive, got {args.step}")
@@ -557,14 +565,24 @@ def _run_measure(args) -> None:
         raise UsageError(f"--tread-pitch must be positive, got {args.tread_pitch}")
     progress = _measure_progress()
     try:
+        src = open_raster(args.image)
         if args.world is not None:
             geo = read_world_file(args.world)
-        else:
+        elif args.scale_points is not None:
             geo = read_scale_points(args.scale_points)
+        elif src.georef is not None:
+            geo = src.georef
+        else:
+            raise ValueError(
+                f"{args.image}: a {FORMAT_NAMES[src.kind]} image without an embedded "
+                "georeference: give --world or --scale-points"
+            )
+        # read here for the CRS check and the DXF layer; measure sees the points
+        pts = read_centerline(args.centerline, args.pixels, crs=src.crs, layer=args.layer)
         res = measure(
-            args.image,
+            src,
             geo,
-            args.centerline,
+            pts,
             turn=args.turn,
             tread_pitch=args.tread_pitch,
             tread_pitch_sd=args.sd_tread_pitch,
@@ -572,7 +590,9 @@ def _run_measure(args) -> None:
             step=args.step,
             pixels=args.pixels,
             progress=progress,
+            centerline_name=args.centerline,
         )
+        src.close()
     except ValueError as exc:
         if progress is not None:
             print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
@@ -601,6 +621,7 @@ def _run_measure(args) -> None:
         "mean_radius": 1.0 / abs(kappa) if kappa else math.inf,
         "turn": res.turn,
         "turn_inferred": res.turn_inferred,
+        "crs": src.crs,
         "theta_deg_median": float(m["theta_deg"].median()) if len(m) else math.nan,
         "S_median": float(m["S_m"].median()) if len(m) else math.nan,
         "theta_sd_deg_median": float(m["theta_sd_deg"].median()) if len(m) else math.nan,
@@ -612,6 +633,8 @@ def _run_measure(args) -> None:
         out["branch_ambiguous_stations"] = int(m["branch_ambiguous"].sum())
     turn_note = " (inferred from the curvature)" if res.turn_inferred else ""
     lines = [
+        f"photo          {args.image} ({res.georef.pixel_size * 1e3:.2f} mm/px, "
+        f"CRS {src.crs or 'not stated'})",
         f"mark           {fit.curve.length:.2f} m long, {1000 * fit.width:.0f} mm wide, "
         f"radius {out['mean_radius']:.1f} m, turn {res.turn}{turn_note}",
         f"stations       {len(m)} of {len(tb)} measured ({100 * out['coverage']:.0f} %)",

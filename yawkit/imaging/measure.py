@@ -35,11 +35,17 @@ from yawkit.imaging.centerline import CenterlineFit, MarkNotFoundError, refine_c
 from yawkit.imaging.straighten import Band, straighten
 from yawkit.imaging.striations import REASONS, StriationResult, estimate_striations
 from yawkit.io.georef import Georef, read_world_file
+from yawkit.io.raster import RasterSource, open_raster
 
 if TYPE_CHECKING:  # matplotlib only for the annotation
     from matplotlib.figure import Figure
 
 __all__ = ["REASONS", "MarkNotFoundError", "MeasureResult", "measure"]
+
+#: margin round the clicked centreline of the window read from a raster source [m]:
+#: the refinement searches about 0.4 m either side (half the widest mark, the
+#: click offset and a few pixels), the spline through sparse clicks may bow out
+WINDOW_MARGIN = 1.0
 
 TABLE_COLUMNS = (
     "s_m",
@@ -138,11 +144,10 @@ def _load_georef(georef) -> Georef:
 
 def _load_centerline(centerline, georef: Georef, pixels: bool) -> tuple[np.ndarray, str]:
     if isinstance(centerline, (str, Path)):
-        from yawkit.io.tables import read_xy_csv
+        from yawkit.io.centerlines import read_centerline
 
         name = str(centerline)
-        cols = ("col", "row") if pixels else ("x", "y")
-        pts = read_xy_csv(centerline, columns=cols, min_points=2)
+        pts = read_centerline(centerline, pixels=pixels)
     else:
         name = "centerline"
         pts = np.atleast_2d(np.asarray(centerline, float))
@@ -214,16 +219,21 @@ def measure(
     pitch_window: float | None = None,
     min_spacing_px: float = 5.0,
     progress: Callable[[str, float], None] | None = None,
+    centerline_name: str | None = None,
 ) -> MeasureResult:
     """Measure striation angle theta and pitch S along one yaw mark.
 
     Parameters
     ----------
-    image : str, Path or ndarray
-        Orthophoto file (JPEG/PNG/TIFF, read with EXIF orientation ignored)
-        or a grey / BGR array.
-    georef : Georef, str or Path
-        Georeference, or the path of a world file.
+    image : str, Path, RasterSource or ndarray
+        Orthophoto file (JPEG/PNG/GeoTIFF, read with EXIF orientation
+        ignored), an opened :class:`~yawkit.io.raster.RasterSource` or a grey
+        / BGR array. From a file or a raster source only the window round the
+        centreline is read (:data:`WINDOW_MARGIN`), so a GeoTIFF's size does
+        not matter; ``result.image`` and ``result.georef`` are then that window's.
+    georef : Georef, str, Path or None
+        Georeference, or the path of a world file; None takes the GeoTIFF's
+        embedded one.
     centerline : str, Path or (N, 2) array_like
         Rough centreline in travel order: world x, y [m] (or pixel col, row
         with ``pixels=True``); a CSV path or an array. N >= 2.
@@ -250,6 +260,8 @@ def measure(
         Sampling limit on the perpendicular stripe spacing [px].
     progress : callable, optional
         ``progress(stage, fraction)`` for long work.
+    centerline_name : str, optional
+        Name of the centreline in messages (e.g. the file its points came from).
 
     Returns
     -------
@@ -275,10 +287,22 @@ def measure(
     if tread_pitch is not None and not (np.isfinite(tread_pitch) and tread_pitch > 0):
         raise ValueError(f"tread pitch must be positive, got {tread_pitch}")
     report("reading", 0.0)
-    img, img_name = _load_image(image)
-    geo = _load_georef(georef)
+    src = open_raster(image) if isinstance(image, (str, Path)) else image
+    if isinstance(src, RasterSource):
+        img_name, shape = src.name, src.shape
+        if georef is None and src.georef is None:
+            raise ValueError(f"{img_name}: no embedded georeference; give a world file or scale")
+        geo = _load_georef(src.georef if georef is None else georef)
+    else:
+        img, img_name = _load_image(image)
+        geo, shape = _load_georef(georef), img.shape
     pts, cl_name = _load_centerline(centerline, geo, pixels)
-    _check_inside(pts, geo, img.shape, cl_name, img_name)
+    cl_name = centerline_name or cl_name
+    _check_inside(pts, geo, shape, cl_name, img_name)
+    if isinstance(src, RasterSource):
+        img, geo = src.window_around(pts, WINDOW_MARGIN, geo)
+        if src is not image:  # opened here from a path
+            src.close()
     px = geo.pixel_size
     origin = np.round(pts[0])
     report("centreline", 0.0)

@@ -11,6 +11,8 @@ Layout (every path is relative to the case file)::
     [photo]
     image = "orthophoto.jpg"
     world = "orthophoto.jgw"    # or: scale_points = "scale.csv" (col,row,distance_m)
+                                # or neither for a GeoTIFF with its embedded georeference
+    crs = "EPSG:32634"          # optional; a GeoTIFF's own CRS is taken when absent
 
     [[marks]]                   # one table per measured mark
     wheel = "FR"                # FL, FR, RL, RR
@@ -78,6 +80,7 @@ class CaseFile:
     model: str = "full"
     csf_chord: float = 20.0
     raw: dict = field(default_factory=dict, repr=False)
+    crs: str | None = None
 
     def input_files(self) -> dict[str, Path]:
         """Every input file of the case by role, for the reproducibility block."""
@@ -154,8 +157,9 @@ def load_case_file(path) -> CaseFile:
     meta = {str(k): str(v) for k, v in _table(data, "case", where, required=False).items()}
     photo = _table(data, "photo", where)
     image = _existing(base, photo.get("image"), where, "photo.image")
-    if ("world" in photo) == ("scale_points" in photo):
-        raise _err(where, "[photo]", "give exactly one of world = ... or scale_points = ...")
+    if "world" in photo and "scale_points" in photo:
+        raise _err(where, "[photo]", "give one of world = ... or scale_points = ..., not both")
+    crs = _photo_crs(image, photo, where, georef_given="world" in photo or "scale_points" in photo)
     world = _existing(base, photo["world"], where, "photo.world") if "world" in photo else None
     scale = (
         _existing(base, photo["scale_points"], where, "photo.scale_points")
@@ -217,4 +221,41 @@ def load_case_file(path) -> CaseFile:
         model=model,
         csf_chord=_number(ana, "csf_chord", f"{where}: [analysis]", 20.0, lo=1.0, hi=500.0),
         raw=data,
+        crs=crs,
     )
+
+
+def _photo_crs(image: Path, photo: dict, where: str, georef_given: bool) -> str | None:
+    """The photo's CRS (photo.crs or the GeoTIFF's), checking a georeference exists."""
+    from yawkit.io.raster import FORMAT_NAMES, crs_string, open_raster, same_crs, sniff_format
+
+    given = photo.get("crs")
+    if given is not None:
+        if not isinstance(given, str) or not given:
+            raise _err(where, "photo.crs", "must be a CRS string such as 'EPSG:32633' or WKT")
+        try:
+            given = crs_string(given)
+        except Exception:  # pyproj.exceptions.CRSError
+            raise _err(where, "photo.crs", f"unknown CRS {given!r}") from None
+    kind = sniff_format(image)
+    if kind != "tiff":
+        if not georef_given:
+            what = f"a {FORMAT_NAMES[kind]} image" if kind else "not a TIFF/GeoTIFF"
+            raise _err(
+                where,
+                "[photo]",
+                "give exactly one of world = ... or scale_points = ...: "
+                f"{image.name} is {what}, which carries no georeference of its own",
+            )
+        return given
+    with open_raster(image) as src:
+        if src.georef is None and not georef_given:
+            raise _err(
+                where,
+                "[photo]",
+                "give exactly one of world = ... or scale_points = ...: "
+                f"{image.name} is a TIFF without an embedded georeference",
+            )
+        if not same_crs(given, src.crs):
+            raise _err(where, "photo.crs", f"{given} is not the GeoTIFF's own CRS {src.crs}")
+        return given or src.crs

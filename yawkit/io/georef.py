@@ -88,6 +88,20 @@ class Georef:
         p = np.atleast_2d(np.asarray(xy, float))
         return np.linalg.solve(self.matrix, (p - self.origin).T).T
 
+    def shifted(self, col0: float, row0: float) -> Georef:
+        """The Georef of a window whose first pixel is pixel (col0, row0) of this one."""
+        c, f = self.pixel_to_world([col0, row0])[0]
+        return Georef(self.A, self.D, self.B, self.E, c, f, source=self.source)
+
+    def decimated(self, k: int) -> Georef:
+        """The Georef of an overview in which pixel i covers pixels [k i, k i + k).
+
+        The overview pixel's centre is the mean of the centres it covers,
+        (k - 1)/2 pixels in from the corner pixel's centre.
+        """
+        c, f = self.pixel_to_world([0.5 * (k - 1), 0.5 * (k - 1)])[0]
+        return Georef(k * self.A, k * self.D, k * self.B, k * self.E, c, f, source=self.source)
+
 
 def read_world_file(path) -> Georef:
     """Read a world file, checking it has six finite numbers.
@@ -97,9 +111,12 @@ def read_world_file(path) -> Georef:
     ValueError
         If the file is missing or malformed; the message names the file.
     """
+    from yawkit.io.raster import refuse_image
+
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: world file not found")
+    refuse_image(path, "world file")
     try:
         text = path.read_text(encoding="utf-8", errors="strict")
     except (UnicodeDecodeError, OSError) as exc:

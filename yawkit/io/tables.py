@@ -21,26 +21,64 @@ def read_csv_checked(path, what: str = "file") -> pd.DataFrame:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: {what} not found")
+    from yawkit.io.raster import refuse_image
+
+    refuse_image(path, f"{what} (CSV text)")
     try:
         return pd.read_csv(path, skipinitialspace=True)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: not a readable CSV ({exc})") from None
 
 
-def read_xy_csv(path, columns: tuple[str, str] = ("x", "y"), min_points: int = 2) -> np.ndarray:
-    """Read an ``x,y`` point list from CSV.
+def csv_dialect(path) -> tuple[str, str]:
+    """Separator and decimal mark of a small CSV from its first line of text.
 
-    A header with the two column names is used when present (case-insensitive,
-    ``x_m``/``y_m`` accepted too); otherwise the first two columns are taken.
+    A ``;`` (or tab) separated file is what a spreadsheet with a decimal comma
+    writes, so its numbers may use ``,`` as the decimal mark.
+
+    Returns
+    -------
+    sep, decimal : str
+    """
+    with open(path, encoding="utf-8-sig", errors="replace") as fh:
+        first = next((ln for ln in fh if ln.strip()), "")
+    for sep in (";", "\t"):
+        if sep in first:
+            return sep, ","
+    return ",", "."
+
+
+def _is_number(text) -> bool:
+    try:
+        float(str(text).strip())
+    except ValueError:
+        return False
+    return True
+
+
+def read_xy_csv(
+    path,
+    columns: tuple[str, str] = ("x", "y"),
+    min_points: int = 2,
+    expected: str | None = None,
+) -> np.ndarray:
+    """Read a two-column point list from CSV.
+
+    Separators ``,``, ``;`` and tab are recognised from the first line; with
+    ``;`` or tab a decimal comma is accepted. A header must name the two
+    columns (case-insensitive, ``x_m``/``y_m`` accepted too); a file whose
+    first row is all numbers has no header and its first two columns are taken.
 
     Parameters
     ----------
     path : str or Path
         CSV file.
     columns : tuple of str
-        Preferred column names.
+        The column names.
     min_points : int
         Fewest points accepted.
+    expected : str, optional
+        What the header should be, for the message (default ``"x,y"``).
 
     Returns
     -------
@@ -50,31 +88,40 @@ def read_xy_csv(path, columns: tuple[str, str] = ("x", "y"), min_points: int = 2
     Raises
     ------
     ValueError
-        If the file is missing, unreadable, has NaN or non-numeric cells, or
-        has fewer than ``min_points`` rows. The message names the file.
+        If the file is missing, unreadable, has a header without the columns
+        (the message names the expected and the found header), NaN or
+        non-numeric cells, or fewer than ``min_points`` rows. The message
+        names the file.
     """
     path = Path(path)
-    df = read_csv_checked(path, "point list (CSV)")
-    lower = {str(c).strip().lower(): c for c in df.columns}
-    picked = None
-    for names in (columns, tuple(f"{c}_m" for c in columns)):
-        if all(n in lower for n in names):
-            picked = df[[lower[n] for n in names]]
-            break
-    if picked is None:
-        # no usable header: read again without one, first two columns
-        df = pd.read_csv(path, header=None, skipinitialspace=True)
-        if df.shape[1] < 2:
-            raise ValueError(f"{path}: needs two columns {columns[0]},{columns[1]}")
-        picked = df.iloc[:, :2]
+    read_csv_checked(path, "point list (CSV)")  # existence, image refusal, readable at all
+    sep, dec = csv_dialect(path)
+    expected = expected or f"columns {columns[0]},{columns[1]}"
     try:
-        pts = picked.apply(pd.to_numeric, errors="raise").to_numpy(float)
-    except (ValueError, TypeError):
-        raise ValueError(f"{path}: non-numeric values in the {columns} columns") from None
+        raw = pd.read_csv(path, sep=sep, header=None, dtype=str, skipinitialspace=True)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not a readable CSV ({exc})") from None
+    first = [str(c).strip() for c in raw.iloc[0]] if len(raw) else []
+    if first and all(_is_number(c.replace(dec, ".")) for c in first if c):
+        if raw.shape[1] < 2:
+            raise ValueError(f"{path}: expected {expected}, got one column")
+        picked = raw.iloc[:, :2]
+    else:
+        lower = {c.lower(): i for i, c in enumerate(first)}
+        idx = None
+        for names in (columns, tuple(f"{c}_m" for c in columns)):
+            if all(n in lower for n in names):
+                idx = [lower[n] for n in names]
+                break
+        if idx is None:
+            raise ValueError(f"{path}: expected {expected}, got {','.join(first)!r}")
+        picked = raw.iloc[1:, idx]
+    text = picked.apply(lambda c: c.str.strip().str.replace(dec, ".", regex=False))
+    pts = text.apply(pd.to_numeric, errors="coerce").to_numpy(float)
     bad = ~np.isfinite(pts).all(axis=1)
     if bad.any():
         rows = ", ".join(str(i + 1) for i in np.flatnonzero(bad)[:5])
-        raise ValueError(f"{path}: NaN or empty cells in data row(s) {rows}")
+        raise ValueError(f"{path}: NaN, empty or non-numeric cells in data row(s) {rows}")
     if len(pts) < min_points:
         raise ValueError(f"{path}: needs at least {min_points} points, got {len(pts)}")
     return pts

@@ -1,0 +1,359 @@
+"""Orthophotos as raster sources: GeoTIFFs read by windows, JPEG/PNG in memory.
+
+:func:`open_raster` looks at the file's first bytes (never its suffix) and
+returns a :class:`RasterSource`:
+
+* **TIFF / GeoTIFF** (classic or BigTIFF) is opened with rasterio and read by
+  windows, so a gigapixel survey costs only the memory of the windows asked
+  for. The embedded georeference becomes a :class:`~yawkit.io.georef.Georef`
+  and the CRS a string (``"EPSG:32633"`` when it has an EPSG code, else WKT).
+  rasterio's affine transform maps pixel *corners* (the upper-left corner of
+  the upper-left pixel is ``(c, f)``); the world-file terms of DESIGN.md map
+  pixel *centres*, so C = c + (a + b)/2 and F = f + (d + e)/2. GDAL already
+  turns a ``PixelIsPoint`` GeoTIFF into the corner convention.
+* **JPEG / PNG** carry no georeference (a world file or two scale points give
+  it) and are decoded whole by OpenCV, EXIF orientation ignored, as before:
+  these formats have no random access, so their memory grows with the photo.
+
+Colour windows are BGR (OpenCV's order, as :func:`yawkit.io.images.read_image`
+returns them); grey windows are the luma of the first three bands.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from yawkit.io.georef import Georef
+
+#: leading bytes of the image formats yawkit reads
+MAGIC = {
+    b"\xff\xd8\xff": "jpeg",
+    b"\x89PNG\r\n\x1a\n": "png",
+    b"II*\x00": "tiff",
+    b"MM\x00*": "tiff",
+    b"II+\x00": "tiff",  # BigTIFF
+    b"MM\x00+": "tiff",
+}
+FORMAT_NAMES = {"jpeg": "JPEG", "png": "PNG", "tiff": "TIFF/GeoTIFF"}
+
+
+def sniff_format(path) -> str | None:
+    """The image format of a file from its first bytes: "jpeg", "png", "tiff" or None.
+
+    Parameters
+    ----------
+    path : str or Path
+        Any file (a missing or unreadable one gives None).
+    """
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(8)
+    except OSError:
+        return None
+    for magic, kind in MAGIC.items():
+        if head.startswith(magic):
+            return kind
+    return None
+
+
+def refuse_image(path, what: str) -> None:
+    """Raise one plain ValueError when ``path`` is an image given where ``what`` was expected.
+
+    A TIFF handed over as a world file or a CSV would otherwise fail deep in a
+    text decoder.
+    """
+    kind = sniff_format(path)
+    if kind is None:
+        return
+    hint = ""
+    if kind == "tiff":
+        hint = (
+            "; a GeoTIFF carries its own georeference: give it as the photo "
+            "(photo.image, or the IMAGE argument) without a world file"
+        )
+    raise ValueError(f"{path}: this is a {FORMAT_NAMES[kind]} image, not a {what}{hint}")
+
+
+def crs_string(crs) -> str | None:
+    """A CRS as "EPSG:nnnn" when it has an EPSG code, else its WKT; None for none."""
+    if crs is None:
+        return None
+    from pyproj import CRS
+
+    c = CRS.from_user_input(crs)
+    code = c.to_epsg()
+    return f"EPSG:{code}" if code is not None else c.to_wkt()
+
+
+def same_crs(a: str | None, b: str | None) -> bool:
+    """True when two CRS strings (EPSG codes or WKT) name the same system, or either is None."""
+    if a is None or b is None:
+        return True
+    from pyproj import CRS
+
+    return CRS.from_user_input(a) == CRS.from_user_input(b)
+
+
+def georef_from_transform(transform, source: str = "") -> Georef:
+    """World-file terms (pixel centres) from a rasterio/affine transform (pixel corners).
+
+    Parameters
+    ----------
+    transform : affine.Affine
+        x = a*col + b*row + c, y = d*col + e*row + f for corner coordinates.
+    source : str
+        Name for messages.
+    """
+    a, b, c, d, e, f = (float(v) for v in tuple(transform)[:6])
+    # the centre of pixel (0, 0) is the corner point (0.5, 0.5)
+    return Georef(a, d, b, e, c + 0.5 * (a + b), f + 0.5 * (d + e), source=source)
+
+
+def transform_from_georef(georef: Georef):
+    """The rasterio transform (pixel corners) of a world-file Georef (pixel centres)."""
+    from affine import Affine
+
+    A, B, D, E = georef.A, georef.B, georef.D, georef.E
+    return Affine(A, B, georef.C - 0.5 * (A + B), D, E, georef.F - 0.5 * (D + E))
+
+
+def _to_bgr_or_grey(bands: np.ndarray, grey: bool) -> np.ndarray:
+    """(bands, h, w) as read by rasterio -> (h, w) grey or (h, w, 3) BGR / (h, w) single band."""
+    if bands.shape[0] >= 3:
+        bgr = np.ascontiguousarray(np.moveaxis(bands[2::-1], 0, -1))
+        return cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY) if grey else bgr
+    return np.ascontiguousarray(bands[0])
+
+
+@dataclass
+class RasterSource:
+    """An orthophoto opened for reading by windows.
+
+    Attributes
+    ----------
+    path : Path
+    kind : str
+        "tiff", "jpeg" or "png" (from the magic bytes).
+    width, height : int
+        Size [px].
+    georef : Georef or None
+        The embedded georeference (GeoTIFF), None when the file has none.
+    crs : str or None
+        The embedded CRS ("EPSG:nnnn" or WKT), None when the file has none.
+    """
+
+    path: Path
+    kind: str
+    width: int
+    height: int
+    georef: Georef | None = None
+    crs: str | None = None
+    _dataset: object = field(default=None, repr=False)
+    _array: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(height, width) [px], as an ndarray's shape."""
+        return (self.height, self.width)
+
+    @property
+    def name(self) -> str:
+        return str(self.path)
+
+    def read_window(self, col0: int, row0: int, ncols: int, nrows: int, grey: bool = True):
+        """Pixels [row0:row0+nrows, col0:col0+ncols], clipped to the photo.
+
+        Returns
+        -------
+        ndarray
+            (h, w) grey or (h, w, 3) BGR (single-band files stay (h, w)).
+        """
+        c0, r0 = max(int(col0), 0), max(int(row0), 0)
+        c1 = min(int(col0) + int(ncols), self.width)
+        r1 = min(int(row0) + int(nrows), self.height)
+        if c1 <= c0 or r1 <= r0:
+            raise ValueError(f"{self.path}: window at ({col0}, {row0}) is off the photo")
+        if self._array is not None:
+            win = self._array[r0:r1, c0:c1]
+            if grey and win.ndim == 3:
+                return cv2.cvtColor(np.ascontiguousarray(win), cv2.COLOR_BGR2GRAY)
+            return np.ascontiguousarray(win)
+        from rasterio.windows import Window
+
+        ds = self._dataset
+        idx = list(range(1, min(ds.count, 3) + 1))
+        bands = ds.read(idx, window=Window(c0, r0, c1 - c0, r1 - r0))
+        return _to_bgr_or_grey(bands, grey)
+
+    def window_around(self, xy_world, margin: float, georef: Georef | None = None):
+        """The grey window holding world points plus a margin, with its own Georef.
+
+        Parameters
+        ----------
+        xy_world : (N, 2) array_like
+            Points [m] in the photo's world frame.
+        margin : float
+            Margin round their bounding box [m].
+        georef : Georef, optional
+            The photo's georeference (default: the embedded one).
+
+        Returns
+        -------
+        image : (h, w) ndarray
+        georef : Georef
+            Of the window (its upper-left pixel centre is the window's first pixel).
+        """
+        g = georef or self.georef
+        if g is None:
+            raise ValueError(f"{self.path}: no georeference (give a world file or scale points)")
+        pix = g.world_to_pixel(xy_world)
+        m_px = margin / g.pixel_size
+        c0 = int(np.floor(pix[:, 0].min() - m_px))
+        r0 = int(np.floor(pix[:, 1].min() - m_px))
+        c1 = int(np.ceil(pix[:, 0].max() + m_px)) + 1
+        r1 = int(np.ceil(pix[:, 1].max() + m_px)) + 1
+        c0, r0 = max(c0, 0), max(r0, 0)
+        c1, r1 = min(c1, self.width), min(r1, self.height)
+        img = self.read_window(c0, r0, c1 - c0, r1 - r0, grey=True)
+        return img, g.shifted(c0, r0)
+
+    def overview(self, max_px: int = 4000, grey: bool = False):
+        """A decimated view of the whole photo, at most ``max_px`` on its longer side.
+
+        Reads the GeoTIFF's internal overviews when it has them (rasterio
+        picks them for a decimated read), else decimates on the fly.
+
+        Returns
+        -------
+        image : ndarray
+            (h, w) or (h, w, 3) BGR.
+        factor : int
+            Decimation k: overview pixel i covers photo pixels [k i, k i + k).
+        """
+        k = max(1, int(np.ceil(max(self.width, self.height) / float(max_px))))
+        w, h = self.width // k, self.height // k
+        if self._array is not None:
+            arr = self._array[: h * k, : w * k]
+            if k > 1:
+                arr = cv2.resize(arr, (w, h), interpolation=cv2.INTER_AREA)
+            if grey and arr.ndim == 3:
+                arr = cv2.cvtColor(np.ascontiguousarray(arr), cv2.COLOR_BGR2GRAY)
+            return np.ascontiguousarray(arr), k
+        from rasterio.enums import Resampling
+        from rasterio.windows import Window
+
+        ds = self._dataset
+        idx = list(range(1, min(ds.count, 3) + 1))
+        bands = ds.read(
+            idx,
+            window=Window(0, 0, w * k, h * k),
+            out_shape=(len(idx), h, w),
+            resampling=Resampling.average,
+        )
+        return _to_bgr_or_grey(bands, grey), k
+
+    def close(self) -> None:
+        """Release the file (GeoTIFF) or the decoded pixels (JPEG/PNG)."""
+        if self._dataset is not None:
+            self._dataset.close()
+            self._dataset = None
+        self._array = None
+
+    def __enter__(self) -> RasterSource:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def open_raster(path) -> RasterSource:
+    """Open an orthophoto (GeoTIFF/TIFF by windows, JPEG/PNG in memory).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    RasterSource
+
+    Raises
+    ------
+    ValueError
+        Missing, empty or unreadable file, or not an image format yawkit reads;
+        the message names the file and what was found.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: image not found")
+    if path.stat().st_size == 0:
+        raise ValueError(f"{path}: image file is empty")
+    kind = sniff_format(path)
+    if kind is None:
+        raise ValueError(f"{path}: not a JPEG, PNG or TIFF/GeoTIFF image (by its first bytes)")
+    if kind != "tiff":
+        from yawkit.io.images import read_image
+
+        arr = read_image(path, grey=False)
+        return RasterSource(path, kind, arr.shape[1], arr.shape[0], _array=arr)
+    import rasterio
+    from rasterio.errors import NotGeoreferencedWarning, RasterioIOError
+
+    try:
+        with warnings.catch_warnings():
+            # a plain TIFF is fine: its world file or scale points give the georeference
+            warnings.simplefilter("ignore", NotGeoreferencedWarning)
+            ds = rasterio.open(path)
+    except RasterioIOError as exc:
+        raise ValueError(f"{path}: not a readable TIFF/GeoTIFF ({exc})") from None
+    georef = None
+    if not ds.transform.is_identity:
+        georef = georef_from_transform(ds.transform, source=f"{path} (embedded georeference)")
+    try:
+        crs = crs_string(ds.crs) if ds.crs else None
+    except Exception as exc:  # pyproj.exceptions.CRSError; an odd CRS must not hide the photo
+        raise ValueError(f"{path}: unreadable CRS in the GeoTIFF ({exc})") from None
+    return RasterSource(path, "tiff", ds.width, ds.height, georef, crs, _dataset=ds)
+
+
+def write_geotiff(path, image: np.ndarray, georef: Georef, crs: str | None = None) -> Path:
+    """Write an image as a tiled, deflate-compressed GeoTIFF with its georeference.
+
+    Parameters
+    ----------
+    path : str or Path
+    image : ndarray
+        (H, W) grey or (H, W, 3) BGR (OpenCV order; stored as RGB bands).
+    georef : Georef
+        World-file terms (pixel centres); stored as the corner transform.
+    crs : str, optional
+        "EPSG:nnnn" or WKT.
+    """
+    import rasterio
+
+    path = Path(path)
+    img = np.asarray(image)
+    bands = img[None] if img.ndim == 2 else np.moveaxis(img[:, :, 2::-1], -1, 0)
+    profile = {
+        "driver": "GTiff",
+        "width": img.shape[1],
+        "height": img.shape[0],
+        "count": bands.shape[0],
+        "dtype": bands.dtype,
+        "transform": transform_from_georef(georef),
+        "crs": crs,
+        "tiled": True,
+        "blockxsize": 256,
+        "blockysize": 256,
+        "compress": "deflate",
+    }
+    if bands.shape[0] == 3:
+        profile["photometric"] = "RGB"
+    with rasterio.open(path, "w", **profile) as dst:
+        dst.write(bands)
+    return path
