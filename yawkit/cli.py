@@ -730,8 +730,67 @@ def _run_demo(args) -> None:
     _run_report(args)
 
 
+# ---------------------------------------------------------------------------
+# yawkit init
+# ---------------------------------------------------------------------------
+
+
+def _add_init(sub) -> None:
+    p = sub.add_parser(
+        "init",
+        help="start a case: a commented case.toml for an orthophoto, ready for the clicks",
+        description=(
+            "Write DIR/case.toml with the photo's georeference (a GeoTIFF's own, a world "
+            "file beside it, --world or --scale-points) and CRS, one [[marks]] table per "
+            "wheel naming the centreline file to click, and copies of the vehicle and tire "
+            "files as DIR/vehicle.toml and DIR/tire.toml. The photo is referenced, not copied."
+        ),
+    )
+    p.add_argument("dir", help="case folder (created)")
+    p.add_argument("--photo", required=True, help="orthophoto (GeoTIFF, or JPEG/PNG/TIFF)")
+    geo = p.add_mutually_exclusive_group()
+    geo.add_argument("--world", help="world file of a photo without its own georeference")
+    geo.add_argument("--scale-points", help="CSV col,row,distance_m (two points)")
+    p.add_argument("--vehicle", help="vehicle TOML, or a built-in name (vw_passat_b5_2003)")
+    p.add_argument("--tire", help="tire TOML, or a built-in name (firestone_firehawk_195_65_r15)")
+    p.add_argument("--wheels", default="FL,FR,RL,RR", help="wheels with marks (FL,FR,RL,RR)")
+    p.add_argument("--id", help="case id (default: the folder name)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing case.toml")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_run_init)
+
+
+def _run_init(args) -> None:
+    from yawkit.io.case_file import WHEELS
+    from yawkit.io.case_init import write_case_template
+
+    wheels = tuple(w.strip().upper() for w in args.wheels.split(",") if w.strip())
+    bad = [w for w in wheels if w not in WHEELS]
+    if bad or not wheels:
+        raise UsageError(f"--wheels: give some of {','.join(WHEELS)}, got {args.wheels!r}")
+    try:
+        case = write_case_template(
+            args.dir,
+            args.photo,
+            vehicle=args.vehicle,
+            tire=args.tire,
+            world=args.world,
+            scale_points=args.scale_points,
+            wheels=wheels,
+            case_id=args.id,
+            force=args.force,
+        )
+    except (ValueError, OSError) as exc:
+        raise UsageError(str(exc)) from None
+    clicks = [str(case.parent / f"centerline_{w}.csv") for w in wheels]
+    out = {"case": str(case), "centerlines_to_click": clicks}
+    lines = [f"wrote {case}", "click the centrelines into:", *(f"  {c}" for c in clicks)]
+    _emit(out, args.json, lines)
+
+
 COMMANDS = [
     _add_demo,
+    _add_init,
     _add_report,
     _add_slip,
     _add_csf,
