@@ -391,8 +391,10 @@ def _add_simulate(sub) -> None:
         help="simulate a case (vehicle on TMeasy tires) and write body.csv and wheels.csv",
         description=(
             "Run the full 3D vehicle model (or the fast planar one) on the maneuver of a "
-            "case file and write DIR/body.csv (body motion, SI units and radians) and "
-            "DIR/wheels.csv (the WheelTrack for the mark model)."
+            "case file and write DIR/body.csv (body motion, SI units and radians), "
+            "DIR/wheels.csv (the WheelTrack for the mark model) and DIR/trajectory.csv "
+            "(the CG path for PC-Crash or Virtual CRASH: t_s, x_m, y_m, heading_deg, "
+            "speed_km_h, yaw_rate_deg_s, ...; see yawkit.io.trajectory)."
         ),
     )
     p.add_argument("case", help="case TOML file with [vehicle], [tire], [maneuver], [road]")
@@ -403,11 +405,13 @@ def _add_simulate(sub) -> None:
 
 
 def _run_simulate(args) -> None:
+    from yawkit.io.trajectory import write_trajectory_csv
     from yawkit.vehicle.simulate import run_case
 
     try:
         run = run_case(args.case, args.model, progress=not args.json)
         body_csv, wheels_csv = run.to_csv(args.out)
+        traj_csv = write_trajectory_csv(run.body, body_csv.parent / "trajectory.csv")
     except (ValueError, OSError, RuntimeError) as exc:
         raise UsageError(str(exc)) from None
     s = run.summary()
@@ -423,6 +427,7 @@ def _run_simulate(args) -> None:
         "final_speed": s["final_speed"],
         "body_csv": str(body_csv),
         "wheels_csv": str(wheels_csv),
+        "trajectory_csv": str(traj_csv),
     }
     end = "yaw at rest" if s["at_rest"] else "yaw at t_end"
     lines = [
@@ -432,6 +437,7 @@ def _run_simulate(args) -> None:
         f"travel distance  {s['travel_distance']:.2f} m",
         f"duration         {s['duration']:.3f} s",
         f"wrote            {body_csv}, {wheels_csv}",
+        f"                 {traj_csv} (CG path for PC-Crash / Virtual CRASH)",
     ]
     _emit(out, args.json, lines)
 

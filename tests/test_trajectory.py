@@ -1,0 +1,86 @@
+"""Trajectory CSV: columns, units and frame against closed-form motions."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from yawkit.io.trajectory import TRAJECTORY_COLUMNS, trajectory_table, write_trajectory_csv
+
+E0, N0 = 540_000.0, 5_549_000.0
+BETA = math.radians(-5.0)
+
+
+def circle_body(R=20.0, v=10.0, dt=0.001, t_end=2.0, beta=BETA):
+    """CG on a left circle of radius R at speed v; the velocity is beta off the heading."""
+    t = np.arange(0.0, t_end + 1e-12, dt)
+    w = v / R
+    course = w * t + math.pi / 2  # counter-clockwise round the centre, tangent direction
+    yaw = course - beta
+    return pd.DataFrame(
+        {
+            "t": t,
+            "x": E0 + R * np.cos(w * t),
+            "y": N0 + R * np.sin(w * t),
+            "z": 0.55,
+            "roll": 0.0,
+            "pitch": 0.0,
+            "yaw": yaw,
+            "vx": v * math.cos(beta),
+            "vy": v * math.sin(beta),
+            "speed": v,
+            "yaw_rate": w,
+            "ax": -v * w * math.sin(beta),
+            "ay": v * w * math.cos(beta),
+            "steering_wheel": math.radians(90.0),
+        }
+    )
+
+
+def test_closed_form_circle():
+    R, v = 20.0, 10.0
+    tr = trajectory_table(circle_body(R, v), step=0.1)
+    assert tuple(tr.columns) == TRAJECTORY_COLUMNS
+    np.testing.assert_allclose(tr["t_s"], np.round(np.arange(0, 2.0001, 0.1), 9), atol=1e-9)
+    # at t = 1 s the CG is at angle v t / R = 0.5 rad on the circle
+    row = tr.iloc[10]
+    assert row["x_m"] == pytest.approx(E0 + R * math.cos(0.5), abs=1e-6)
+    assert row["y_m"] == pytest.approx(N0 + R * math.sin(0.5), abs=1e-6)
+    # course: tangent of a counter-clockwise circle, 90 deg ahead of the radius
+    assert row["course_deg"] == pytest.approx(math.degrees(0.5) + 90.0, abs=1e-9)
+    assert row["sideslip_deg"] == pytest.approx(-5.0, abs=1e-9)
+    assert row["heading_deg"] == pytest.approx(math.degrees(0.5) + 95.0, abs=1e-9)
+    # compass bearing: heading 95 + 28.6 deg from east is 360 - 33.6 deg from north
+    assert row["azimuth_deg"] == pytest.approx((90.0 - row["heading_deg"]) % 360.0, abs=1e-9)
+    assert row["speed_km_h"] == pytest.approx(36.0) and row["yaw_rate_deg_s"] == pytest.approx(
+        math.degrees(v / R)
+    )
+    # lateral acceleration v^2/R in the body frame
+    assert math.hypot(row["ax_m_s2"], row["ay_m_s2"]) == pytest.approx(v * v / R)
+    assert row["steering_wheel_deg"] == pytest.approx(90.0)
+
+
+def test_heading_stays_continuous_through_a_spin():
+    tr = trajectory_table(circle_body(R=5.0, v=10.0, t_end=4.0), step=0.05)
+    # 8 rad of turning: more than a full turn, no wrap
+    assert tr["heading_deg"].iloc[-1] - tr["heading_deg"].iloc[0] == pytest.approx(
+        math.degrees(8.0), abs=1e-6
+    )
+    assert np.all(np.diff(tr["heading_deg"]) > 0)
+    assert tr["azimuth_deg"].between(0.0, 360.0, inclusive="left").all()
+
+
+def test_origin_and_file(tmp_path):
+    body = circle_body(t_end=1.05)
+    path = write_trajectory_csv(body, tmp_path / "trajectory.csv", step=0.1, origin=(E0, N0))
+    back = pd.read_csv(path)
+    assert list(back.columns) == list(TRAJECTORY_COLUMNS)
+    assert back["t_s"].iloc[-1] == pytest.approx(1.05)  # the last time is kept
+    assert back["x_m"].iloc[0] == pytest.approx(20.0) and back["y_m"].iloc[0] == pytest.approx(0)
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_missing_column_is_named():
+    with pytest.raises(ValueError, match=r"missing column\(s\) yaw"):
+        trajectory_table(circle_body().drop(columns="yaw"))
