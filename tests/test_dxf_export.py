@@ -127,3 +127,98 @@ def test_wheeltrack_csv_errors_name_file_and_column(tmp_path, edit, message):
     edit(tr).to_csv(path, index=False)
     with pytest.raises(ValueError, match=message):
         read_wheeltrack_csv(path)
+
+
+# ---------------------------------------------------------------------------
+# The case plan: measured and simulated marks, vehicle outlines, labels, extents, photo
+# ---------------------------------------------------------------------------
+
+
+def _measured(points):
+    """A stand-in for a MeasureResult: only its refined centreline is drawn."""
+    from types import SimpleNamespace
+
+    from yawkit.imaging.centerline import Curve
+
+    origin = np.round(points[0])
+    return SimpleNamespace(centerline=SimpleNamespace(curve=Curve(points - origin, origin)))
+
+
+def test_case_dxf_layers_outlines_labels_extents_photo(marks, tmp_path):
+    from yawkit.io.dxf import Outline, write_case_dxf
+    from yawkit.io.georef import Georef
+
+    # CG on a straight line at 10 m/s heading 30 deg, for 1.2 s
+    t = np.arange(0.0, 1.2001, 0.01)
+    yaw = math.radians(30.0)
+    body = pd.DataFrame(
+        {"t": t, "x": CENTRE[0] + 10 * t * math.cos(yaw), "y": CENTRE[1] + 10 * t * math.sin(yaw)}
+    ).assign(yaw=yaw)
+    outline = Outline(front=3.6, rear=1.1, width=1.8)
+    line = np.c_[CENTRE[0] + np.linspace(0, 3, 7), CENTRE[1] + np.linspace(0, 1, 7) ** 2]
+    geo = Georef(0.004, 0.0, 0.0, -0.004, CENTRE[0] - 5.0, CENTRE[1] + 5.0)
+    photo = tmp_path / "img" / "ortho.tif"
+    photo.parent.mkdir()
+    photo.write_bytes(b"II*\x00")  # referenced only, never read
+    path = write_case_dxf(
+        tmp_path / "plan.dxf",
+        marks,
+        {"FR": _measured(line)},
+        body,
+        outline,
+        every=0.5,
+        photo=photo,
+        georef=geo,
+        photo_size=(3000, 2500),
+    )
+    doc = ezdxf.readfile(path)
+    msp = doc.modelspace()
+    layers = {layer.dxf.name for layer in doc.layers}
+    assert {"MEASURED_FR", "VEHICLE", "LABELS", "PHOTO", "STRIATIONS_FL", "BORDER_RR"} <= layers
+    (measured,) = msp.query('LWPOLYLINE[layer=="MEASURED_FR"]')
+    np.testing.assert_allclose(np.array(measured.get_points("xy"))[[0, -1]], line[[0, -1]])
+    # outlines at t = 0, 0.5, 1.0 s: closed rectangles 4.7 m x 1.8 m round the CG
+    rects = msp.query('LWPOLYLINE[layer=="VEHICLE"]')
+    assert len(rects) == 3 and all(r.closed for r in rects)
+    for r, tk in zip(rects, (0.0, 0.5, 1.0), strict=True):
+        p = np.array(r.get_points("xy"))
+        sides = np.hypot(*np.diff(np.vstack([p, p[:1]]), axis=0).T)
+        np.testing.assert_allclose(sides, [4.7, 1.8, 4.7, 1.8], atol=1e-9)
+        # the centre of the rectangle is (3.6 - 1.1)/2 = 1.25 m ahead of the CG
+        cg = np.array([CENTRE[0] + 10 * tk * math.cos(yaw), CENTRE[1] + 10 * tk * math.sin(yaw)])
+        ahead = cg + 1.25 * np.array([math.cos(yaw), math.sin(yaw)])
+        np.testing.assert_allclose(p.mean(axis=0), ahead, atol=1e-9)
+    texts = {e.dxf.text for e in msp.query("TEXT")}
+    assert {"t = 0.00 s", "t = 0.50 s", "t = 1.00 s", "FR measured", "FL simulated"} <= texts
+    # real extents: every vertex and the photo's corners inside, tight to a label's size
+    lo, hi = np.array(doc.header["$EXTMIN"])[:2], np.array(doc.header["$EXTMAX"])[:2]
+    pts = np.vstack([np.array(e.get_points("xy")) for e in msp.query("LWPOLYLINE")])
+    corners = np.array([[-5.002, -5.002], [7.002, 5.002]]) + CENTRE  # 3000 x 2500 px of 4 mm
+    pts = np.vstack([pts, corners])
+    assert np.all(lo <= pts.min(axis=0) + 1e-6) and np.all(hi >= pts.max(axis=0) - 1e-6)
+    np.testing.assert_allclose(lo, pts.min(axis=0), atol=1.0)
+    np.testing.assert_allclose(hi, pts.max(axis=0), atol=1.0)
+    # the underlay: pixel (i, j) centre = insert + (i + 0.5) u + (h - j - 0.5) v = world file
+    (img,) = msp.query("IMAGE")
+    assert img.image_def.dxf.filename == "img/ortho.tif"
+    ins, u, v = (np.array(img.dxf.get(k))[:2] for k in ("insert", "u_pixel", "v_pixel"))
+    for i, j in ((0, 0), (2999, 2499), (100, 40)):
+        got = ins + (i + 0.5) * u + (2500 - j - 0.5) * v
+        np.testing.assert_allclose(got, geo.pixel_to_world([i, j])[0], atol=1e-6)
+
+
+def test_vehicle_outline_from_the_passat():
+    from pathlib import Path
+
+    from yawkit.io.dxf import vehicle_outline
+    from yawkit.tire.params import load_tire
+    from yawkit.vehicle.params import load_vehicle
+
+    data = Path(__file__).resolve().parents[1] / "yawkit" / "data"
+    veh = load_vehicle(data / "vehicles" / "vw_passat_b5_2003.toml")
+    tire = load_tire(data / "tires" / "firestone_firehawk_195_65_r15.toml")
+    o = vehicle_outline(veh, tire)
+    # Table 1: CG 1.148 m behind the front axle, wheelbase 2.703 m; r0 = 0.317 m
+    assert o.kind == "wheel footprint"
+    assert o.front == pytest.approx(1.148 + 0.317) and o.rear == pytest.approx(1.555 + 0.317)
+    assert o.width == pytest.approx(1.500 + tire.width)

@@ -1,18 +1,41 @@
-"""DXF export of a MarkSet (ezdxf), for the CAD plan.
+"""DXF export for the CAD plan (ezdxf): the measured and simulated marks of a case.
 
-One layer per wheel and kind, ``STRIATIONS_FR``, ``BORDER_FR``,
-``CENTRELINE_FR`` and so on; every polyline an LWPOLYLINE in metres in the
+One layer per wheel and kind, every polyline an LWPOLYLINE in metres in the
 plan frame {I}. Nothing is subtracted: the coordinates are those of the
 survey (UTM offsets included), so the file lands on the surveyed plan and on
 the orthophoto in any CAD program. Drawing units are metres ($INSUNITS = 6).
+
+Layers of :func:`write_case_dxf`:
+
+``MEASURED_FR``
+    The refined centreline of the measured mark of wheel FR.
+``STRIATIONS_FR``, ``BORDER_FR``, ``CENTRELINE_FR``
+    The simulated striations, borders and centreline (Section 5 model).
+``VEHICLE``
+    The vehicle's outline at every ``every`` seconds of the simulated run: a
+    rectangle of the body's length and width round its CG, or, when the
+    vehicle file gives no body size, the wheels' footprint (axles ± r0,
+    track + tread width), so the wheels' positions are exact either way.
+``LABELS``
+    TEXT: wheel ids at the start of each mark (``FR measured``,
+    ``FR simulated``) and the time beside each outline (``t = 1.50 s``).
+``PHOTO``
+    Optionally the orthophoto as an underlay: an IMAGE entity that
+    references the photo file (not embedded), placed by its georeference.
+
+$EXTMIN/$EXTMAX hold the real extents and the drawing opens zoomed to them.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import ezdxf
+import ezdxf.bbox
+import ezdxf.zoom
 import numpy as np
+from ezdxf.enums import TextEntityAlignment
 
 from yawkit.marks.markset import MarkSet
 
@@ -20,6 +43,8 @@ from yawkit.marks.markset import MarkSet
 LAYER_PREFIX = {"striations": "STRIATIONS", "borders": "BORDER", "centreline": "CENTRELINE"}
 #: AutoCAD colour index per wheel (others: 7, white/black).
 WHEEL_COLOURS = {"FL": 1, "FR": 3, "RL": 5, "RR": 6}
+#: colour of the layers that are not per wheel
+LAYER_COLOURS = {"VEHICLE": 8, "LABELS": 7, "PHOTO": 9}
 
 
 def layer_name(kind: str, wheel: str) -> str:
@@ -50,22 +75,204 @@ def write_markset_dxf(
     Path
         The file written.
     """
-    path = Path(path)
+    doc = _new_doc()
+    _add_markset(doc, markset, kinds)
+    return _save(doc, path)
+
+
+def _new_doc():
     doc = ezdxf.new("R2010", units=ezdxf.units.M)
     doc.header["$MEASUREMENT"] = 1  # metric
+    return doc
+
+
+def _layer(doc, name: str, colour: int) -> dict:
+    if name not in doc.layers:
+        doc.layers.add(name, color=colour)
+    return {"layer": name}
+
+
+def _add_markset(doc, markset: MarkSet, kinds) -> None:
     msp = doc.modelspace()
     for wheel in markset.wheels:
         for kind in kinds:
-            name = layer_name(kind, wheel)
-            doc.layers.add(name, color=WHEEL_COLOURS.get(wheel, 7))
-            attribs = {"layer": name}
+            attribs = _layer(doc, layer_name(kind, wheel), WHEEL_COLOURS.get(wheel, 7))
             for line in markset.polylines(wheel, kind):
                 msp.add_lwpolyline(line.tolist(), format="xy", dxfattribs=attribs)
+
+
+def _save(doc, path) -> Path:
+    path = Path(path)
+    msp = doc.modelspace()
+    box = ezdxf.bbox.extents(msp, fast=True)
+    if box.has_data:
+        # the layout's extents become $EXTMIN/$EXTMAX when the file is saved
+        msp.reset_extents((box.extmin.x, box.extmin.y, 0.0), (box.extmax.x, box.extmax.y, 0.0))
+        doc.header["$LIMMIN"] = (box.extmin.x, box.extmin.y)
+        doc.header["$LIMMAX"] = (box.extmax.x, box.extmax.y)
+        ezdxf.zoom.extents(msp)
+    tmp = path.with_name(path.name + ".tmp")
     try:
-        doc.saveas(path)
+        doc.saveas(tmp)
+        tmp.replace(path)
     except OSError as exc:
         raise ValueError(f"{path}: cannot write DXF ({exc})") from None
     return path
+
+
+@dataclass(frozen=True)
+class Outline:
+    """A vehicle's plan outline relative to its CG, in the vehicle frame (x forward, y left).
+
+    Attributes
+    ----------
+    front, rear : float
+        Distance from the CG forward to the front edge and back to the rear edge [m].
+    width : float
+        Overall width [m].
+    kind : str
+        "body" or "wheel footprint", for the layer's description.
+    """
+
+    front: float
+    rear: float
+    width: float
+    kind: str = "body"
+
+    def corners(self, x: float, y: float, yaw: float) -> np.ndarray:
+        """(5, 2) closed rectangle in {I} for the CG at (x, y) and the yaw [rad]."""
+        local = np.array(
+            [
+                [self.front, 0.5 * self.width],
+                [-self.rear, 0.5 * self.width],
+                [-self.rear, -0.5 * self.width],
+                [self.front, -0.5 * self.width],
+                [self.front, 0.5 * self.width],
+            ]
+        )
+        c, s = np.cos(yaw), np.sin(yaw)
+        return local @ np.array([[c, s], [-s, c]]) + (x, y)
+
+
+def vehicle_outline(vehicle, tire) -> Outline:
+    """The body outline when the vehicle gives ``length``, ``width`` and
+    ``front_overhang``, else the wheels' footprint: axles ± r0, widest track + tread width.
+    """
+    a, L = vehicle.cg_to_front_axle, vehicle.wheelbase
+    length = getattr(vehicle, "length", None)
+    width = getattr(vehicle, "width", None)
+    overhang = getattr(vehicle, "front_overhang", None)
+    if length and width and overhang is not None:
+        return Outline(a + overhang, length - a - overhang, width, "body")
+    return Outline(a + tire.r0, L - a + tire.r0, max(vehicle.track) + tire.width, "wheel footprint")
+
+
+def _add_text(msp, text: str, at, height: float, attribs: dict) -> None:
+    msp.add_text(text, height=height, dxfattribs=attribs).set_placement(
+        (float(at[0]), float(at[1])), align=TextEntityAlignment.BOTTOM_LEFT
+    )
+
+
+def _add_photo(doc, photo, georef, width: int, height: int, relative_to: Path) -> None:
+    """IMAGE entity referencing the photo, placed by its pixel-centre georeference."""
+    import os
+
+    photo = Path(photo).resolve()
+    try:
+        name = os.path.relpath(photo, relative_to.resolve())
+    except ValueError:  # another drive
+        name = str(photo)
+    image_def = doc.add_image_def(filename=name, size_in_pixel=(width, height))
+    # the image's insertion point is the lower-left corner of the lower-left pixel
+    corner = georef.pixel_to_world([-0.5, height - 0.5])[0]
+    msp = doc.modelspace()
+    img = msp.add_image(
+        image_def,
+        insert=(corner[0], corner[1]),
+        size_in_units=(width * georef.pixel_size, height * georef.pixel_size),
+        dxfattribs=_layer(doc, "PHOTO", LAYER_COLOURS["PHOTO"]),
+    )
+    # one pixel along a row and one pixel up (against the rows), in world units
+    img.dxf.u_pixel = (georef.A, georef.D, 0.0)
+    img.dxf.v_pixel = (-georef.B, -georef.E, 0.0)
+
+
+def write_case_dxf(
+    path,
+    markset: MarkSet | None = None,
+    measured: dict | None = None,
+    body=None,
+    outline: Outline | None = None,
+    every: float = 0.5,
+    photo=None,
+    georef=None,
+    photo_size: tuple[int, int] | None = None,
+    text_height: float = 0.15,
+) -> Path:
+    """Write the CAD plan of a case (see the module docstring for the layers).
+
+    Parameters
+    ----------
+    path : str or Path
+        Output ``.dxf`` file.
+    markset : MarkSet, optional
+        The simulated marks.
+    measured : dict of str -> MeasureResult, optional
+        The measured marks by wheel (their refined centrelines are drawn).
+    body : DataFrame, optional
+        The simulated body motion (``t, x, y, yaw``), for the outlines.
+    outline : Outline, optional
+        The vehicle outline (needed with ``body``).
+    every : float
+        Time between two outlines [s].
+    photo : str or Path, optional
+        The orthophoto, referenced as an underlay (with ``georef`` and ``photo_size``).
+    georef : Georef, optional
+    photo_size : (int, int), optional
+        Photo width and height [px].
+    text_height : float
+        Label height [m].
+
+    Returns
+    -------
+    Path
+    """
+    path = Path(path)
+    doc = _new_doc()
+    msp = doc.modelspace()
+    labels = _layer(doc, "LABELS", LAYER_COLOURS["LABELS"])
+    if photo is not None:
+        if georef is None or photo_size is None:
+            raise ValueError("write_case_dxf: the photo underlay needs its georef and photo_size")
+        _add_photo(doc, photo, georef, *photo_size, relative_to=path.parent)
+    for wheel, res in (measured or {}).items():
+        curve = res.centerline.curve
+        s = np.linspace(0.0, curve.length, max(int(np.ceil(curve.length / 0.02)) + 1, 2))
+        xy = curve.world(s)
+        attribs = _layer(doc, f"MEASURED_{wheel}", WHEEL_COLOURS.get(wheel, 7))
+        msp.add_lwpolyline(xy.tolist(), format="xy", dxfattribs=attribs)
+        _add_text(msp, f"{wheel} measured", xy[0], text_height, labels)
+    if markset is not None:
+        _add_markset(doc, markset, ("striations", "borders", "centreline"))
+        for wheel in markset.wheels:
+            lines = markset.polylines(wheel, "centreline")
+            if lines:
+                at = lines[0][0] + (0.0, -2.0 * text_height)
+                _add_text(msp, f"{wheel} simulated", at, text_height, labels)
+    if body is not None:
+        if outline is None:
+            raise ValueError("write_case_dxf: vehicle outlines need an Outline")
+        if not every > 0:
+            raise ValueError(f"write_case_dxf: every must be positive, got {every}")
+        veh = _layer(doc, "VEHICLE", LAYER_COLOURS["VEHICLE"])
+        t = body["t"].to_numpy(float)
+        for tk in np.arange(t[0], t[-1] + 1e-9, every):
+            i = int(np.argmin(np.abs(t - tk)))
+            x, y, yaw = (float(body[c].iloc[i]) for c in ("x", "y", "yaw"))
+            corners = outline.corners(x, y, yaw)
+            msp.add_lwpolyline(corners[:-1].tolist(), format="xy", close=True, dxfattribs=veh)
+            _add_text(msp, f"t = {t[i]:.2f} s", corners[0], text_height, labels)
+    return _save(doc, path)
 
 
 def read_dxf_polylines(path) -> dict[str, list[np.ndarray]]:

@@ -62,7 +62,8 @@ def _inputs_table(case) -> pd.DataFrame:
     rows = [
         ("case file", cf.path.name),
         ("photo", f"{cf.image.name} ({case.georef().pixel_size * 1e3:.2f} mm/px)"),
-        ("georeference", (cf.world or cf.scale_points).name),
+        ("georeference", (cf.world or cf.scale_points or cf.image).name),
+        ("CRS", case.crs or "none given (a local frame in metres)"),
         ("vehicle", getattr(sim.vehicle, "name", "")),
         ("tire", f"{sim.tire.name} ({sim.tire.size})"),
         ("simulated tread pitch [mm]", f"{case.tread_pitch * 1e3:.2f}"),
@@ -188,7 +189,9 @@ def write_case_report(case, out_dir) -> dict[str, Path]:
     dict of str -> Path
         The files written, by kind.
     """
-    from yawkit.io.dxf import write_markset_dxf
+    from yawkit.io.dxf import vehicle_outline, write_case_dxf
+    from yawkit.io.gis import write_case_gis
+    from yawkit.io.trajectory import write_trajectory_csv
     from yawkit.report.html import write_html
     from yawkit.report.pdf import write_pdf
 
@@ -202,9 +205,21 @@ def write_case_report(case, out_dir) -> dict[str, Path]:
     files = {
         "report.html": write_html(doc, out / "report.html"),
         "report.pdf": write_pdf(doc, out / "report.pdf"),
-        "marks.dxf": write_markset_dxf(case.markset(), out / "marks.dxf"),
+        "marks.dxf": write_case_dxf(
+            out / "marks.dxf",
+            case.markset(),
+            case.measurements(),
+            sim.body,
+            vehicle_outline(case.sim_case.vehicle, case.sim_case.tire),
+            photo=case.file.image,
+            georef=case.georef(),
+            photo_size=(case.raster().width, case.raster().height),
+        ),
     }
+    files.update({f"gis/{k}": v for k, v in write_case_gis(case, out / "gis").items()})
     files["measurements.csv"] = out / "measurements.csv"
     measurements.to_csv(files["measurements.csv"], index=False)
     files["simulation/body.csv"], files["simulation/wheels.csv"] = sim.to_csv(out / "simulation")
+    traj = write_trajectory_csv(sim.body, out / "simulation" / "trajectory.csv")
+    files["simulation/trajectory.csv"] = traj
     return files
