@@ -290,7 +290,7 @@ The truth theta, S, alpha and s_x at 0.1 m stations along each clicked mark are 
 
 
 def case_toml(sample: Sample, truth_tread: Tread, case_tread: Tread, wheels) -> str:
-    """The text of a case file (schema: yawkit.io.case_file)."""
+    """The text of a case file (schema: yawkit.contracts.schema.CaseSchema)."""
     out = [
         _comment(sample.story),
         "#",

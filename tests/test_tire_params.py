@@ -55,15 +55,21 @@ def test_toml_round_trip(base, tmp_path):
     assert load_tire(path) == t2
 
 
-def test_unknown_keys_survive_the_round_trip(base, tmp_path):
-    # user notes in extra keys are kept (comments are not: the writer drops them)
+def test_unknown_keys_are_refused_and_notes_survive(base, tmp_path):
+    # an unknown key is a typo until shown otherwise: refused with the key meant, never
+    # kept aside (mu_0 for mu0 used to be tucked away while every force changed)
     path = tmp_path / "t.toml"
     save_tire(base, path)
-    path.write_text(path.read_text().replace("[meta]\n", '[meta]\nnote = "measured 2024"\n'))
+    text = path.read_text()
+    path.write_text(text.replace("[meta]\n", '[meta]\nnote = "measured 2024"\n'))
+    meant = r"t\.toml: meta\.note: unknown key 'note'; did you mean 'notes'"
+    with pytest.raises(ValueError, match=meant):
+        load_tire(path)
+    path.write_text(text.replace("[meta]\n", '[meta]\nnotes = "measured 2024"\n'))
     t = load_tire(path)
-    assert t.extra["meta"]["note"] == "measured 2024"
+    assert t.notes == "measured 2024"
     save_tire(t, tmp_path / "u.toml")
-    assert load_tire(tmp_path / "u.toml").extra["meta"]["note"] == "measured 2024"
+    assert load_tire(tmp_path / "u.toml").notes == "measured 2024"
 
 
 def _pitches(r0):
@@ -115,7 +121,7 @@ def test_missing_toml_key_is_named(base, tmp_path):
     save_tire(base, path)
     text = path.read_text().replace("c_R = 265000.0\n", "")
     path.write_text(text)
-    with pytest.raises(ValueError, match=r"missing \[vertical\] c_R"):
+    with pytest.raises(ValueError, match=r"t\.toml: vertical\.c_R: missing"):
         load_tire(path)
 
 

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from yawkit.cli import main
+from yawkit.constants import G
 from yawkit.marks.wheeltrack import WHEELTRACK_COLUMNS, validate_wheeltrack
 from yawkit.tire.params import builtin_tire
 from yawkit.vehicle import (
@@ -30,7 +31,6 @@ from yawkit.vehicle import (
 )
 from yawkit.vehicle.params import vehicle_from_mapping, vehicle_to_mapping
 
-G = 9.81
 SAMPLE = Path(__file__).resolve().parents[1] / "sample_data" / "passat_step_steer" / "case.toml"
 
 
@@ -222,7 +222,9 @@ def test_cli_simulate(tmp_path, capsys):
 
 def test_cli_simulate_bad_case(tmp_path, capsys):
     bad = tmp_path / "case.toml"
-    bad.write_text('[vehicle]\nfile = "nope.toml"\n[tire]\nfile = "t.toml"\n[maneuver]\n')
+    bad.write_text(
+        '[vehicle]\nfile = "nope.toml"\n[tire]\nfile = "t.toml"\n[maneuver]\n[road]\nmu = 0.9\n'
+    )
     assert main(["simulate", str(bad), "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "nope.toml" in err and len(err.strip().splitlines()) == 1

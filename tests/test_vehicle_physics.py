@@ -16,6 +16,7 @@ from the code under test:
 import numpy as np
 import pytest
 
+from yawkit.constants import G
 from yawkit.tire.params import builtin_tire
 from yawkit.vehicle import (
     CircleDriver,
@@ -26,7 +27,6 @@ from yawkit.vehicle import (
     step_steer,
 )
 
-G = 9.81
 TABLE1_KG = np.array([465.0, 475.0, 345.0, 350.0])  # Table 1 of the paper, FL FR RL RR
 
 

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from yawkit.io.case_file import CaseFile, load_case_file
+from yawkit.case_file import CaseFile, load_case_file
 
 Progress = Callable[[str], None]
 
@@ -254,23 +254,22 @@ class CaseAnalysis:
     """
 
     def __init__(self, path, progress: Progress | None = None):
-        from yawkit.vehicle.simulate import load_case
-
         self.path = Path(path)
+        # read once: the case, its vehicle, tire and maneuver (yawkit.case_file)
         self.file = load_case_file(self.path)
-        self.sim_case = load_case(self.path)
+        self.sim_case = self.file  # vehicle, tire, maneuver, dt_out for the simulation
         self.progress = progress or _quiet
-        tire = self.sim_case.tire
+        tire = self.file.tire
         self.settings = Settings(
             tread_pitch=None,
             pitch_pattern=None,
             p_percent=self.file.p_percent,
             mu=self.file.mu,
-            v0=self.sim_case.maneuver.v0,
+            v0=self.file.maneuver.v0,
         )
         self.default_tread_pitch = float(np.mean(tire.pitches))
         # fixed by the vehicle and tire of the case: computed once
-        self.imprint_scales = imprint_scales(self.sim_case.vehicle, tire)
+        self.imprint_scales = imprint_scales(self.file.vehicle, tire)
         self._memo: dict[str, tuple[object, object]] = {}
 
     # -- settings --------------------------------------------------------

@@ -2,22 +2,32 @@
 
 Every input file of yawkit (case, vehicle, tire, maneuver, tables) is read
 through a pydantic model derived from :class:`StrictModel`: unknown keys are
-refused, and :func:`schema_error` turns pydantic's report into one line that
-names the file, the key, what was wrong and, for a typo, the key that was
-probably meant.
+refused, numbers must be finite numbers (no strings, no booleans, no NaN), and
+:func:`schema_error` turns pydantic's report into one line that names the
+file, the key, what was wrong with the range and unit that the model declares
+and, for a typo, the key that was probably meant.
 """
 
 from __future__ import annotations
 
 import difflib
+import re
+import types
+import typing
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic.fields import FieldInfo
 
 
 class StrictModel(BaseModel):
-    """A frozen pydantic model that refuses unknown keys and NaN."""
+    """A frozen pydantic model that refuses unknown keys, NaN and loose types.
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    ``strict=True``: a number must be a TOML number (an integer is accepted
+    where a float is expected), not a string or a boolean.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
 
 def _loc(loc: tuple) -> str:
@@ -27,26 +37,171 @@ def _loc(loc: tuple) -> str:
     return out
 
 
-def _known_keys(model: type[BaseModel], loc: tuple) -> list[str]:
-    """The field names of the (sub)model that holds the key at ``loc``."""
-    current = model
-    for part in loc[:-1]:
+def _unwrap(ann: Any) -> list[Any]:
+    """The candidate types of an annotation (Optional/Union members, Annotated stripped)."""
+    if typing.get_origin(ann) is typing.Annotated:
+        return _unwrap(typing.get_args(ann)[0])
+    if typing.get_origin(ann) in (typing.Union, types.UnionType):
+        return [c for a in typing.get_args(ann) for c in _unwrap(a)]
+    return [ann]
+
+
+def _submodel(ann: Any) -> type[BaseModel] | None:
+    for cand in _unwrap(ann):
+        if isinstance(cand, type) and issubclass(cand, BaseModel):
+            return cand
+    return None
+
+
+def _item(ann: Any) -> Any:
+    """The item annotation of a list/tuple annotation (Annotated kept), or None."""
+    for cand in _unwrap(ann):
+        if typing.get_origin(cand) in (list, tuple):
+            args = typing.get_args(cand)
+            return args[0] if args else None
+    return None
+
+
+def _resolve(model: type[BaseModel], loc: tuple) -> tuple[FieldInfo | None, Any, type | None]:
+    """The field info of the last named key in ``loc``, the annotation at ``loc`` and
+    the model holding that key."""
+    ann: Any = model
+    info: FieldInfo | None = None
+    holder: type[BaseModel] | None = None
+    for part in loc:
         if isinstance(part, int):
+            ann = _item(ann)
+            if ann is None:
+                break
             continue
-        field = getattr(current, "model_fields", {}).get(part)
-        if field is None:
-            return []
-        ann = field.annotation
-        for cand in (ann, *getattr(ann, "__args__", ())):
-            for sub in (cand, *getattr(cand, "__args__", ())):
-                if isinstance(sub, type) and issubclass(sub, BaseModel):
-                    current = sub
-                    break
-    return list(getattr(current, "model_fields", {}))
+        sub = _submodel(ann)
+        if sub is None or part not in sub.model_fields:
+            return info, None, sub
+        holder = sub
+        info = sub.model_fields[part]
+        ann = info.annotation
+    return info, ann, holder
+
+
+def _bounds(meta: list) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for m in meta:
+        if isinstance(m, FieldInfo):
+            out.update(_bounds(list(m.metadata)))
+        for key in ("gt", "ge", "lt", "le"):
+            val = getattr(m, key, None)
+            if val is not None:
+                out[key] = val
+    return out
+
+
+def _ann_bounds(ann: Any) -> dict[str, float]:
+    """Bounds declared inside an annotation (Annotated metadata, Optional members)."""
+    out: dict[str, float] = {}
+    if typing.get_origin(ann) is typing.Annotated:
+        args = typing.get_args(ann)
+        out.update(_ann_bounds(args[0]))
+        out.update(_bounds(list(args[1:])))
+    elif typing.get_origin(ann) in (typing.Union, types.UnionType):
+        for a in typing.get_args(ann):
+            out.update(_ann_bounds(a))
+    return out
+
+
+def _range_text(b: dict[str, float]) -> str:
+    lo = f"[{b['ge']:g}" if "ge" in b else (f"({b['gt']:g}" if "gt" in b else "(-inf")
+    hi = f"{b['le']:g}]" if "le" in b else (f"{b['lt']:g})" if "lt" in b else "inf)")
+    return f"{lo}, {hi}"
+
+
+def _unit(info: FieldInfo | None) -> str:
+    """The unit in brackets at the end of a field's description ('' for [-])."""
+    desc = (info.description or "") if info is not None else ""
+    found = re.findall(r"\[([^\[\]]+)\]\s*$", desc)
+    return "" if not found or found[0] == "-" else f" {found[0]}"
+
+
+def _got(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+_TYPE_WORDS = {
+    "a valid number": "a number",
+    "a valid integer": "an integer",
+    "a valid string": "a string",
+    "a valid boolean": "true or false",
+    "a valid list": "a list",
+    "a valid tuple": "a list",
+    "a finite number": "a finite number",
+}
+
+
+def _message(err: dict, model: type[BaseModel]) -> str:
+    loc = tuple(err.get("loc", ()))
+    kind = err.get("type", "")
+    ctx = err.get("ctx") or {}
+    info, ann, _ = _resolve(model, loc)
+    if kind == "extra_forbidden":
+        name = str(loc[-1]) if loc else "?"
+        parent = _submodel(_resolve(model, loc[:-1])[1]) if len(loc) > 1 else model
+        known = list(parent.model_fields) if parent is not None else []
+        section = len(loc) == 1 and isinstance(err.get("input"), dict)
+        hint = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        msg = "unknown section" if section else f"unknown key {name!r}"
+        if hint:
+            meant = f"[{hint[0]}]" if section else repr(hint[0])
+            return f"{msg}; did you mean {meant}?"
+        home = _home_of(model, name) if len(loc) == 2 else None
+        if home:
+            return f"{msg}; it belongs in [{home}]"
+        return msg + f"; expected one of {sorted(known)}"
+    if kind == "missing":
+        if _submodel(info.annotation if info is not None else None) is not None:
+            return "missing section"
+        return "missing (required)"
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        if isinstance(loc[-1], int):
+            b = _ann_bounds(ann)
+        else:
+            b = _bounds(list(info.metadata)) | _ann_bounds(info.annotation) if info else {}
+        b = b or {k: v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")}
+        return f"must lie in {_range_text(b)}{_unit(info)}, got {_got(err.get('input'))}"
+    if kind in ("too_short", "too_long"):
+        n_min = ctx.get("min_length")
+        n_max = ctx.get("max_length")
+        lens = [m for m in (info.metadata if info is not None else []) if hasattr(m, "min_length")]
+        lens += [m for m in (info.metadata if info is not None else []) if hasattr(m, "max_length")]
+        n_min = next((m.min_length for m in lens if hasattr(m, "min_length")), n_min)
+        n_max = next((m.max_length for m in lens if hasattr(m, "max_length")), n_max)
+        want = f"{n_min}" if n_min == n_max else f"{n_min or 0} to {n_max if n_max else 'any'}"
+        what = f" ({info.description})" if info is not None and info.description else ""
+        return f"needs {want} values{what}, got {ctx.get('actual_length', '?')}"
+    msg = str(err.get("msg", "invalid value"))
+    if kind == "model_type" or kind == "dict_type":
+        return f"must be a table, got {_got(err.get('input'))}"
+    if msg.startswith("Value error, "):
+        return msg[len("Value error, ") :]
+    if msg.startswith("Input should be "):
+        what = msg[len("Input should be ") :]
+        return f"must be {_TYPE_WORDS.get(what, what)}, got {_got(err.get('input'))}"
+    return msg + (f", got {_got(err['input'])}" if "input" in err else "")
+
+
+def _home_of(model: type[BaseModel], name: str) -> str | None:
+    """The top-level section of ``model`` that declares the key ``name``, if one does."""
+    for section, field in model.model_fields.items():
+        sub = _submodel(field.annotation) or _submodel(_item(field.annotation))
+        if sub is not None and name in sub.model_fields:
+            return section
+    return None
 
 
 def schema_error(exc: ValidationError, source: str, model: type[BaseModel]) -> ValueError:
     """One ValueError naming the file, the key and the problem of the first error.
+
+    Unknown keys are reported first: a typo of a required key also makes it
+    missing, and the typo is the cause.
 
     Parameters
     ----------
@@ -55,20 +210,46 @@ def schema_error(exc: ValidationError, source: str, model: type[BaseModel]) -> V
     source : str
         The file (or other input) being read, named first in the message.
     model : type of BaseModel
-        The model that was validated, to suggest the key that was meant.
+        The model that was validated, to give the declared ranges and to
+        suggest the key that was meant.
     """
-    err = exc.errors()[0]
+    errors = exc.errors()
+    errors = sorted(errors, key=lambda e: e.get("type") != "extra_forbidden")
+    err = errors[0]
     loc = tuple(err.get("loc", ()))
     key = _loc(loc) or "(top level)"
-    if err.get("type") == "extra_forbidden" and loc:
-        known = _known_keys(model, loc)
-        hint = difflib.get_close_matches(str(loc[-1]), known, n=1, cutoff=0.6)
-        msg = f"unknown key {str(loc[-1])!r}"
-        msg += f"; did you mean {hint[0]!r}?" if hint else f"; expected one of {sorted(known)}"
-    else:
-        msg = err.get("msg", "invalid value")
-        if "input" in err and err.get("type") != "missing":
-            msg += f" (got {err['input']!r})"
-    more = len(exc.errors()) - 1
+    msg = _message(err, model)
+    named = re.match(r"^([A-Za-z_][\w.\[\]]*): (.*)$", msg)
+    if not loc and named:  # a check across tables names its own key
+        key, msg = named.groups()
+    if msg in ("missing section", "unknown section"):
+        key = f"[{key}]"
+    elif msg.startswith("unknown section;"):
+        key = f"[{key}]"
+    more = len(errors) - 1
     tail = f" (and {more} more problem{'s' if more > 1 else ''})" if more else ""
     return ValueError(f"{source}: {key}: {msg}{tail}")
+
+
+def validate(model: type[BaseModel], data: Any, source: str, context: dict | None = None):
+    """``model.model_validate(data)``, with a failure turned into :func:`schema_error`.
+
+    Parameters
+    ----------
+    model : type of StrictModel
+    data : dict
+        Plain data (e.g. a parsed TOML file).
+    source : str
+        The file it came from, for the message.
+    context : dict, optional
+        Passed to pydantic's validators.
+
+    Raises
+    ------
+    ValueError
+        One line: ``source: key: problem``.
+    """
+    try:
+        return model.model_validate(data, context=context)
+    except ValidationError as exc:
+        raise schema_error(exc, source, model) from None

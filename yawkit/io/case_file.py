@@ -1,37 +1,68 @@
-"""Case files: one TOML file with relative paths, validated with clear messages.
+"""Case files: one TOML file with relative paths, read once and validated.
+
+The schema (every key, its unit and its range) is
+:class:`yawkit.contracts.schema.CaseSchema`; this module reads the file, the
+vehicle and tire files it names (through their schemas too) and resolves and
+checks every path. It builds nothing of the domain: the vehicle, tire and
+maneuver objects are made by :func:`yawkit.case_file.load_case_file` (the
+analysis) and :func:`yawkit.vehicle.simulate.load_case` (``yawkit simulate``)
+from the :class:`CaseSource` read here.
 
 Layout (every path is relative to the case file)::
 
     [case]                      free-text metadata, all optional
-    id = "2021-0042"
-    analyst = "A. N. Analyst"
+    id = "2021-0042"            # also: analyst, date, description, location,
+    analyst = "A. N. Analyst"   #       client, reference, notes
     date = "2021-07-17"
     description = "..."
 
     [photo]
     image = "orthophoto.jpg"
-    world = "orthophoto.jgw"    # or: scale_points = "scale.csv" (col,row,distance_m)
+    world = "orthophoto.jgw"    # or: scale_points = "scale.csv" (col,row,distance_m);
+                                # a GeoTIFF (.tif/.tiff) may give neither
+    crs = "EPSG:32634"          # optional: the CRS of the plan frame
 
     [[marks]]                   # one table per measured mark
     wheel = "FR"                # FL, FR, RL, RR
     centerline = "centerline_FR.csv"   # clicked x,y world points in travel order
     pixels = false              # true: the centreline is in pixel col,row
     turn = "left"               # optional; inferred from curvature when absent
-    tread_pitch = 0.031         # optional T [m]; default: the tire's mean pitch
+    tread_pitch = 0.031         # optional T [m], 0.005-0.08; default: the tire's mean pitch
     tread_pitch_sd = 0.0005     # optional SD of T [m]
     step = 0.1                  # optional station step [m]
 
     [vehicle]  file = "vehicle.toml"
     [tire]     file = "tire.toml"
-    [maneuver] ...              # see yawkit.vehicle.simulate (v0_km_h, steer_deg, ...)
-    [road]     mu = 0.95, mu_sd = 0.05 (optional)
+    [maneuver]                  # see yawkit.contracts.schema.ManeuverSchema
+    v0_km_h = 53.0              # or v0 [m/s]; at most 300 km/h
+    t_end = 15.0                # [s], at most 120; the run stops earlier at rest
+    steer_deg = 450.0           # final steering-wheel angle, + left
+    steer_start = 1.0           # [s]
+    steer_ramp = 0.35           # [s]
+    brake = [0, 0, 0, 0]        # brake torques FL, FR, RL, RR [N m], 0..2e4
+    brake_start = 0.0           # [s]
+    brake_ramp = 0.1            # [s]
+    drive = [0, 0, 0, 0]        # signed drive torques [N m], |M| <= 2e4
+    table = "inputs.csv"        # optional: t, steering_wheel_deg, M_FL.., B_FL.. (overrides)
+    x0 = 0.0                    # [m]
+    y0 = 0.0
+    yaw0_deg = 0.0
+    dt_out = 0.001              # output step [s], >= 1e-4; t_end/dt_out <= 200000
+    [road]
+    mu = 0.95                   # what the analyst measured on site, (0.05, 1.5]
+    mu_sd = 0.05                # optional, its standard uncertainty
+    mu_kind = "peak"            # or "sliding" (drag sled, skid test)
 
     [deposition]                # the mark model, eq. (18)
     p_percent = 95
+    kinematics = "consistent"   # or "paper" (eq. 22 with Code 5 as printed)
 
     [analysis]                  # all optional
     model = "full"              # or "fast"
-    csf_chord = 20.0            # chord of the critical-speed circle fit [m]
+    csf_chord = 20.0            # chord of the critical-speed circle fit [m], 1-100
+
+    [reconstruct]               # optional, see yawkit.contracts.reconstruct
+    [evidence]                  # optional, see yawkit.contracts.reconstruct
 """
 
 from __future__ import annotations
@@ -39,15 +70,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from yawkit.io.tomlio import load_toml
+from yawkit.constants import WHEELS
+from yawkit.contracts.base import validate
+from yawkit.contracts.schema import CaseSchema, TireSchema, VehicleSchema
+from yawkit.io.tomlio import load_toml, read_toml_schema
 
-WHEELS = ("FL", "FR", "RL", "RR")
-_TOP = {"case", "photo", "marks", "vehicle", "tire", "maneuver", "road", "deposition", "analysis"}
+__all__ = ["WHEELS", "CaseSource", "MarkSpec", "read_case_source"]
 
 
 @dataclass(frozen=True)
 class MarkSpec:
-    """One measured mark of a case."""
+    """One measured mark of a case (``[[marks]]``), its centreline path resolved."""
 
     wheel: str
     centerline: Path
@@ -63,158 +96,118 @@ class MarkSpec:
 
 
 @dataclass(frozen=True)
-class CaseFile:
-    """A validated case file, paths resolved."""
+class CaseSource:
+    """A case file and its parameter files, read once and validated: plain data.
+
+    Attributes
+    ----------
+    path : Path
+        The case file.
+    schema : CaseSchema
+        Its validated content.
+    vehicle, tire : VehicleSchema, TireSchema
+        The validated vehicle and tire files it names.
+    vehicle_file, tire_file : Path
+        Their paths.
+    maneuver_table : Path or None
+        The ``[maneuver] table`` CSV, if any.
+    image, world, scale_points : Path or None
+        The photo and its georeference (None where not given).
+    marks : tuple of MarkSpec
+    raw : dict
+        The parsed TOML, as read.
+    """
 
     path: Path
-    meta: dict[str, str]
-    image: Path
+    schema: CaseSchema
+    vehicle: VehicleSchema
+    tire: TireSchema
+    vehicle_file: Path
+    tire_file: Path
+    maneuver_table: Path | None
+    image: Path | None
     world: Path | None
     scale_points: Path | None
     marks: tuple[MarkSpec, ...]
-    mu: float
-    mu_sd: float
-    p_percent: float
-    model: str = "full"
-    csf_chord: float = 20.0
-    raw: dict = field(default_factory=dict, repr=False)
-
-    def input_files(self) -> dict[str, Path]:
-        """Every input file of the case by role, for the reproducibility block."""
-        files = {"case": self.path, "photo": self.image}
-        if self.world is not None:
-            files["world file"] = self.world
-        if self.scale_points is not None:
-            files["scale points"] = self.scale_points
-        for m in self.marks:
-            files[f"centreline {m.wheel}"] = m.centerline
-        for sec in ("vehicle", "tire"):
-            files[sec] = self.path.parent / str(self.raw[sec]["file"])
-        return files
+    raw: dict = field(default_factory=dict, repr=False, compare=False)
 
 
-def _err(where: str, key: str, problem: str) -> ValueError:
-    return ValueError(f"{where}: {key}: {problem}")
-
-
-def _table(data: dict, key: str, where: str, required: bool = True) -> dict:
-    val = data.get(key)
-    if val is None:
-        if required:
-            raise _err(where, f"[{key}]", "missing section")
-        return {}
-    if not isinstance(val, dict):
-        raise _err(where, f"[{key}]", "must be a table")
-    return val
-
-
-def _number(table: dict, key: str, where: str, default=None, lo=None, hi=None) -> float:
-    if key not in table:
-        if default is None:
-            raise _err(where, key, "missing")
-        return float(default)
-    v = table[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise _err(where, key, f"must be a number, got {v!r}")
-    v = float(v)
-    if v != v or (lo is not None and v < lo) or (hi is not None and v > hi):
-        raise _err(where, key, f"{v:g} is outside [{lo}, {hi}]")
-    return v
-
-
-def _existing(base: Path, value, where: str, key: str) -> Path:
-    if not isinstance(value, str) or not value:
-        raise _err(where, key, "must be a file path (string)")
+def _path(base: Path, value: str) -> Path:
     p = Path(value)
-    p = p if p.is_absolute() else base / p
+    return p if p.is_absolute() else base / p
+
+
+def _existing(where: str, key: str, p: Path) -> Path:
     if not p.is_file():
-        raise _err(where, key, f"file not found: {p}")
+        raise ValueError(f"{where}: {key}: file not found: {p}")
     return p
 
 
-def load_case_file(path) -> CaseFile:
-    """Read and validate a case file.
+def read_case_source(path, analysis: bool = True) -> CaseSource:
+    """Read and validate a case file and the vehicle and tire files it names.
+
+    Parameters
+    ----------
+    path : str or Path
+        The case TOML file.
+    analysis : bool
+        True: the case must give ``[photo]`` and at least one ``[[marks]]``,
+        and their files must exist. False (a simulation only): they are
+        validated when given, but their files are not looked for.
 
     Raises
     ------
     ValueError
-        Naming the file, the key and the problem (missing section, wrong type,
-        value out of range, file not found, unknown section).
+        One line naming the file, the key and the problem (unknown key with
+        a "did you mean", value out of its declared range, missing section,
+        file not found).
     """
     path = Path(path)
-    data = load_toml(path)
     where = str(path)
+    data = load_toml(path)
+    spec = validate(CaseSchema, data, where)
     base = path.parent
-    unknown = set(data) - _TOP
-    if unknown:
-        raise _err(
-            where, ", ".join(sorted(unknown)), f"unknown section(s); expected {sorted(_TOP)}"
+    if analysis:
+        if spec.photo is None:
+            raise ValueError(f"{where}: [photo]: missing section")
+        if not spec.marks:
+            raise ValueError(f"{where}: [[marks]]: at least one mark table is needed")
+    check = _existing if analysis else (lambda _w, _k, p: p)
+    image = world = scale = None
+    if spec.photo is not None:
+        image = check(where, "photo.image", _path(base, spec.photo.image))
+        if spec.photo.world is not None:
+            world = check(where, "photo.world", _path(base, spec.photo.world))
+        if spec.photo.scale_points is not None:
+            scale = check(where, "photo.scale_points", _path(base, spec.photo.scale_points))
+    marks = tuple(
+        MarkSpec(
+            wheel=m.wheel,
+            centerline=check(where, f"marks[{i}].centerline", _path(base, m.centerline)),
+            pixels=m.pixels,
+            turn=m.turn,
+            tread_pitch=m.tread_pitch,
+            tread_pitch_sd=m.tread_pitch_sd,
+            step=m.step,
         )
-
-    meta = {str(k): str(v) for k, v in _table(data, "case", where, required=False).items()}
-    photo = _table(data, "photo", where)
-    image = _existing(base, photo.get("image"), where, "photo.image")
-    if ("world" in photo) == ("scale_points" in photo):
-        raise _err(where, "[photo]", "give exactly one of world = ... or scale_points = ...")
-    world = _existing(base, photo["world"], where, "photo.world") if "world" in photo else None
-    scale = (
-        _existing(base, photo["scale_points"], where, "photo.scale_points")
-        if "scale_points" in photo
-        else None
+        for i, m in enumerate(spec.marks)
     )
-
-    marks_raw = data.get("marks", [])
-    if not isinstance(marks_raw, list) or not marks_raw:
-        raise _err(where, "[[marks]]", "at least one mark table is needed")
-    marks = []
-    for i, m in enumerate(marks_raw):
-        w = f"{where}: marks[{i}]"
-        if not isinstance(m, dict):
-            raise ValueError(f"{w}: must be a table")
-        wheel = m.get("wheel")
-        if wheel not in WHEELS:
-            raise _err(w, "wheel", f"must be one of {WHEELS}, got {wheel!r}")
-        turn = m.get("turn")
-        if turn is not None and turn not in ("left", "right"):
-            raise _err(w, "turn", f"must be 'left' or 'right', got {turn!r}")
-        pixels = m.get("pixels", False)
-        if not isinstance(pixels, bool):
-            raise _err(w, "pixels", "must be true or false")
-        pitch = _number(m, "tread_pitch", w, lo=1e-3, hi=0.5) if "tread_pitch" in m else None
-        marks.append(
-            MarkSpec(
-                wheel=wheel,
-                centerline=_existing(base, m.get("centerline"), w, "centerline"),
-                pixels=pixels,
-                turn=turn,
-                tread_pitch=pitch,
-                tread_pitch_sd=_number(m, "tread_pitch_sd", w, 0.0, lo=0.0, hi=0.1),
-                step=_number(m, "step", w, 0.1, lo=1e-3, hi=5.0),
-            )
-        )
-    if len({m.wheel for m in marks}) != len(marks):
-        raise _err(where, "[[marks]]", "each wheel may have one mark only")
-
-    for sec in ("vehicle", "tire"):
-        _existing(base, _table(data, sec, where).get("file"), where, f"{sec}.file")
-    _table(data, "maneuver", where)
-    road = _table(data, "road", where)
-    dep = _table(data, "deposition", where, required=False)
-    ana = _table(data, "analysis", where, required=False)
-    model = ana.get("model", "full")
-    if model not in ("full", "fast"):
-        raise _err(where, "analysis.model", f"must be 'full' or 'fast', got {model!r}")
-    return CaseFile(
+    vehicle_file = _existing(where, "vehicle.file", _path(base, spec.vehicle.file))
+    tire_file = _existing(where, "tire.file", _path(base, spec.tire.file))
+    table = None
+    if spec.maneuver.table is not None:
+        table = _existing(where, "maneuver.table", _path(base, spec.maneuver.table))
+    return CaseSource(
         path=path,
-        meta=meta,
+        schema=spec,
+        vehicle=read_toml_schema(vehicle_file, VehicleSchema),
+        tire=read_toml_schema(tire_file, TireSchema),
+        vehicle_file=vehicle_file,
+        tire_file=tire_file,
+        maneuver_table=table,
         image=image,
         world=world,
         scale_points=scale,
-        marks=tuple(marks),
-        mu=_number(road, "mu", f"{where}: [road]", lo=0.05, hi=2.0),
-        mu_sd=_number(road, "mu_sd", f"{where}: [road]", 0.0, lo=0.0, hi=1.0),
-        p_percent=_number(dep, "p_percent", f"{where}: [deposition]", 95.0, lo=0.0, hi=100.0),
-        model=model,
-        csf_chord=_number(ana, "csf_chord", f"{where}: [analysis]", 20.0, lo=1.0, hi=500.0),
+        marks=marks,
         raw=data,
     )

@@ -1,14 +1,16 @@
-"""TOML in (stdlib tomllib) and out (a small writer for our parameter files).
+"""TOML in (stdlib tomllib) and out (tomli-w), and files read through a schema.
 
-The writer handles what yawkit's parameter and case files use: nested tables of
-strings, booleans, numbers and flat lists of those. Comments are not kept.
+Comments are not kept when a file is written back.
 """
 
 from __future__ import annotations
 
-import math
 import tomllib
 from pathlib import Path
+
+import tomli_w
+
+from yawkit.contracts.base import validate
 
 
 def load_toml(path) -> dict:
@@ -21,45 +23,44 @@ def load_toml(path) -> dict:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: invalid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text ({exc.reason})") from None
 
 
-def _value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+def read_toml_schema(path, model):
+    """A TOML file validated by a pydantic model of :mod:`yawkit.contracts.schema`.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the key and the problem.
+    """
+    return validate(model, load_toml(path), str(path))
+
+
+def _plain(v):
+    """Values tomli-w can write: tuples as lists, numpy scalars as Python numbers.
+
+    NaN and infinities are written as TOML's ``nan`` and ``inf`` (the schemas refuse them
+    on reading).
+    """
+    if isinstance(v, dict):
+        return {str(k): _plain(x) for k, x in v.items() if x is not None}
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
-    if hasattr(v, "item"):  # numpy scalar
-        return _value(v.item())
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+        return [_plain(x) for x in v]
+    if hasattr(v, "item") and not isinstance(v, (str, bytes)):  # numpy scalar
+        return _plain(v.item())
+    return v
 
 
-def dumps_toml(data: dict, _prefix: str = "") -> str:
-    """TOML text for a nested dict (tables after plain keys, as TOML requires)."""
-    lines = []
-    tables = []
-    for key, val in data.items():
-        if isinstance(val, dict):
-            tables.append((key, val))
-        else:
-            lines.append(f"{key} = {_value(val)}")
-    for key, val in tables:
-        name = f"{_prefix}.{key}" if _prefix else key
-        lines.append("")
-        lines.append(f"[{name}]")
-        lines.append(dumps_toml(val, name))
-    return "\n".join(ln for ln in lines if ln is not None).strip() + "\n"
+def dumps_toml(data: dict) -> str:
+    """TOML text for a nested dict (``None`` values are left out)."""
+    try:
+        return tomli_w.dumps(_plain(data))
+    except TypeError as exc:
+        raise TypeError(f"cannot write to TOML: {exc}") from None
 
 
 def dump_toml(data: dict, path) -> None:
     """Write a nested dict as a TOML file."""
-    Path(path).write_text(dumps_toml(data))
+    Path(path).write_text(dumps_toml(data), encoding="utf-8")

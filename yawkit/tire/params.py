@@ -30,13 +30,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-from yawkit.io.tomlio import dump_toml, load_toml
+from yawkit.contracts.base import validate
+from yawkit.contracts.schema import TireSchema
+from yawkit.io.tomlio import dump_toml, read_toml_schema
 
 #: Parameters given at (Fz_nom, 2 Fz_nom) with a degressive (quadratic) load law.
 QUADRATIC = ("dFx0", "Fx_M", "Fx_S", "dFy0", "Fy_M", "Fy_S")
@@ -82,8 +84,8 @@ _TOML_SCALARS = {
     ("meta", "name"): "name",
     ("meta", "source"): "source",
     ("meta", "size"): "size",
+    ("meta", "notes"): "notes",
 }
-_OPTIONAL = {"Fz_max", "c_z_nom", "c_z_2nom", "n_blocks", "pitch_sequence", "source", "size"}
 
 
 def _pair(value, name: str) -> tuple[float, float]:
@@ -204,13 +206,13 @@ class TireParams:
     pitch_sequence: tuple[float, ...] | None = None
     source: str = ""
     size: str = ""
-    extra: dict = field(default_factory=dict, compare=False, repr=False)
+    notes: str = ""
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         if not isinstance(self.name, str) or not self.name.strip():
             raise ValueError("name: a non-empty string is required")
-        for key in ("source", "size"):
+        for key in ("source", "size", "notes"):
             if not isinstance(getattr(self, key), str):
                 raise ValueError(f"{key}: must be a string")
         for key in QUADRATIC + LINEAR:
@@ -338,41 +340,45 @@ class TireParams:
         out: dict = {}
         for (sec, key), attr in {**_TOML_SCALARS, **_TOML_PAIRS}.items():
             val = getattr(self, attr)
-            if val is None or (attr in ("source", "size") and val == ""):
+            if val is None or (attr in ("source", "size", "notes") and val == ""):
                 continue
             if isinstance(val, tuple):
                 val = list(val)
             out.setdefault(sec, {})[key] = val
-        for sec, table in self.extra.items():
-            out.setdefault(sec, {}).update(table)
         return out
 
     @classmethod
-    def from_dict(cls, data: dict, origin: str = "tire parameters") -> TireParams:
-        """Build from the nested TOML layout; errors name the missing key."""
-        if not isinstance(data, dict):
-            raise ValueError(f"{origin}: expected a table of sections")
+    def from_schema(cls, spec: TireSchema, origin: str = "tire parameters") -> TireParams:
+        """Build from a validated tire file (:class:`yawkit.contracts.schema.TireSchema`).
+
+        Raises
+        ------
+        ValueError
+            When the parameters disagree with each other (Rill's constraints);
+            the message names ``origin``.
+        """
+        data = spec.model_dump()
         kwargs: dict = {}
-        used: set = set()
         for (sec, key), attr in {**_TOML_SCALARS, **_TOML_PAIRS}.items():
-            table = data.get(sec, {})
-            if not isinstance(table, dict):
-                raise ValueError(f"{origin}: [{sec}] must be a table")
-            if key in table:
-                kwargs[attr] = table[key]
-                used.add((sec, key))
-            elif attr not in _OPTIONAL and attr not in ("v_N", "mu0", "f_R"):
-                raise ValueError(f"{origin}: missing [{sec}] {key}")
-        extra = {}
-        for sec, table in data.items():
-            if isinstance(table, dict):
-                rest = {k: v for k, v in table.items() if (sec, k) not in used}
-                if rest:
-                    extra[sec] = rest
+            val = data[sec][key]
+            if val is not None:
+                kwargs[attr] = tuple(val) if isinstance(val, list) else val
         try:
-            return cls(**kwargs, extra=extra)
+            return cls(**kwargs)
         except ValueError as exc:
             raise ValueError(f"{origin}: {exc}") from None
+
+    @classmethod
+    def from_dict(cls, data: dict, origin: str = "tire parameters") -> TireParams:
+        """Build from the nested TOML layout, validated by the tire schema.
+
+        Raises
+        ------
+        ValueError
+            One line naming ``origin`` and the key: an unknown key (with a
+            "did you mean"), a missing one, or a value outside its range.
+        """
+        return cls.from_schema(validate(TireSchema, data, origin), origin)
 
 
 #: Rows of the combined load-law arrays ``TireArrays.law0`` etc. (hot path):
@@ -670,7 +676,7 @@ def load_tire(path) -> TireParams:
     -------
     TireParams
     """
-    return TireParams.from_dict(load_toml(path), origin=str(path))
+    return TireParams.from_schema(read_toml_schema(path, TireSchema), origin=str(path))
 
 
 def save_tire(params: TireParams, path) -> None:

@@ -111,6 +111,33 @@ class TimeTable:
         return np.vstack([np.interp(t, self.t, c) for c in self.values.T])
 
 
+def ramp_table(t_start: float, ramp: float, value, name: str = "table") -> TimeTable:
+    """Zero until ``t_start``, then a linear ramp to ``value`` over ``ramp``, held after.
+
+    ``t_start = 0`` starts the ramp at once; ``ramp = 0`` is a step (a 1 ms
+    ramp, so that the table stays continuous), and both at 0 hold ``value``
+    from the start.
+
+    Parameters
+    ----------
+    t_start, ramp : float
+        Start and duration of the ramp [s], >= 0.
+    value : float or (m,) array_like
+        The final value (SI units).
+    name : str
+        Used in error messages.
+    """
+    v = np.asarray(value, float)
+    zero = np.zeros_like(v)
+    if ramp <= 0.0:
+        if t_start <= 0.0:
+            return TimeTable.constant(v, name)
+        ramp = 1e-3
+    if t_start <= 0.0:
+        return TimeTable([0.0, ramp], [zero, v], name)
+    return TimeTable([0.0, t_start, t_start + ramp], [zero, zero, v], name)
+
+
 class BodyObs(NamedTuple):
     """What a driver sees: the reference point (CG) state; floats or (k,) arrays."""
 
@@ -297,7 +324,7 @@ def step_steer(
     """
     if ramp <= 0:
         raise ValueError(f"ramp: must be > 0, got {ramp}")
-    steer = TimeTable([0.0, t_start, t_start + ramp], [0.0, 0.0, angle], "steer")
+    steer = ramp_table(t_start, ramp, angle, "steer")
     return Maneuver(v0=v0, t_end=t_end, steer=steer, name="step steer", **kwargs)
 
 
@@ -334,12 +361,7 @@ def constant_brake(
     b = _torques(torque)
     if np.any(b < 0):
         raise ValueError("torque: brake torques must be >= 0")
-    if ramp > 0:
-        brake = TimeTable([0.0, t_start, t_start + ramp], [np.zeros(4), np.zeros(4), b], "brake")
-    elif t_start > 0:
-        brake = TimeTable([0.0, t_start, t_start + 1e-3], [np.zeros(4), np.zeros(4), b], "brake")
-    else:
-        brake = TimeTable.constant(b, "brake")
+    brake = ramp_table(t_start, ramp, b, "brake")
     return Maneuver(v0=v0, t_end=t_end, brake=brake, name="constant brake", **kwargs)
 
 

@@ -32,10 +32,11 @@ from pathlib import Path
 
 import numpy as np
 
-from yawkit.io.tomlio import dump_toml, load_toml
+from yawkit.constants import WHEELS, G
+from yawkit.contracts.base import validate
+from yawkit.contracts.schema import VehicleSchema
+from yawkit.io.tomlio import dump_toml, read_toml_schema
 
-G = 9.81  # gravitational acceleration [m/s^2]
-WHEELS = ("FL", "FR", "RL", "RR")
 FRONT = np.array([True, True, False, False])
 LEFT = np.array([True, False, True, False])
 #: +1 for left wheels, -1 for right wheels
@@ -178,6 +179,8 @@ class VehicleParams:
         for name, vals in positive.items():
             if not all(np.isfinite(v) and v > 0 for v in vals):
                 raise ValueError(f"{name}: must be positive and finite, got {vals}")
+        if not np.isfinite(self.Ixz):
+            raise ValueError(f"Ixz: must be finite, got {self.Ixz}")
         for name in ("damping", "anti_roll"):
             if not all(np.isfinite(v) and v >= 0 for v in getattr(self, name)):
                 raise ValueError(f"{name}: must not be negative, got {getattr(self, name)}")
@@ -285,68 +288,56 @@ _SCHEMA = {
         "air_density": ("air_density", None),
     },
 }
-_REQUIRED = (
-    "wheel_loads",
-    "cg_height",
-    "inertia",
-    "unsprung_mass",
-    "wheelbase",
-    "cg_to_front_axle",
-    "track",
-    "steering_ratio",
-    "spring_rate",
-    "damping",
-    "wheel_inertia",
-)
+
+
+def vehicle_from_schema(spec: VehicleSchema, source: str = "vehicle") -> VehicleParams:
+    """Build :class:`VehicleParams` from a validated vehicle file.
+
+    Parameters
+    ----------
+    spec : VehicleSchema
+        The validated file (:mod:`yawkit.contracts.schema`).
+    source : str
+        The file, for the default name and for messages.
+
+    Raises
+    ------
+    ValueError
+        When the parameters disagree with each other (e.g. the CG position
+        and the wheel loads); the message names ``source``.
+    """
+    kwargs: dict = {}
+    meta = spec.meta
+    kwargs["name"] = meta.name if meta.name is not None else Path(str(source)).stem
+    kwargs.update(source=meta.source, notes=meta.notes, estimated=tuple(meta.estimated))
+    for section, keys in _SCHEMA.items():
+        table = getattr(spec, section)
+        for key, (attr, scale) in keys.items():
+            val = getattr(table, key)
+            if isinstance(val, list):
+                val = tuple(float(v) * scale if scale else v for v in val)
+            elif scale is not None:
+                val = float(val) * scale
+            kwargs[attr] = val
+    try:
+        return VehicleParams(**kwargs)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{source}: {exc}") from None
 
 
 def vehicle_from_mapping(data: dict, source: str = "vehicle") -> VehicleParams:
     """Build :class:`VehicleParams` from a TOML-like nested dict.
 
+    The dict is validated by :class:`yawkit.contracts.schema.VehicleSchema`.
+
     Raises
     ------
     ValueError
-        On unknown sections or keys, missing required keys or bad values; the
-        message names ``source`` and the key.
+        On unknown sections or keys (with a "did you mean"), missing required
+        keys or values outside their declared ranges; one line naming
+        ``source`` and the key.
     """
-    kwargs = {}
-    meta = data.get("meta", {})
-    unknown_sections = set(data) - set(_SCHEMA) - {"meta"}
-    if unknown_sections:
-        raise ValueError(f"{source}: unknown section(s) {sorted(unknown_sections)}")
-    for key in ("name", "source", "notes"):
-        if key in meta:
-            kwargs[key] = str(meta[key])
-    kwargs.setdefault("name", Path(str(source)).stem)
-    if "estimated" in meta:
-        kwargs["estimated"] = tuple(str(x) for x in meta["estimated"])
-    for section, keys in _SCHEMA.items():
-        table = data.get(section, {})
-        if not isinstance(table, dict):
-            raise ValueError(f"{source}: [{section}] must be a table")
-        unknown = set(table) - set(keys)
-        if unknown:
-            raise ValueError(f"{source}: unknown key(s) in [{section}]: {sorted(unknown)}")
-        for key, (attr, scale) in keys.items():
-            if key not in table:
-                continue
-            val = table[key]
-            if scale is not None:
-                val = (
-                    tuple(float(v) * scale for v in val)
-                    if isinstance(val, list)
-                    else float(val) * scale
-                )
-            elif isinstance(val, list):
-                val = tuple(val)
-            kwargs[attr] = val
-    missing = [k for k in _REQUIRED if k not in kwargs]
-    if missing:
-        raise ValueError(f"{source}: missing required parameter(s) {missing}")
-    try:
-        return VehicleParams(**kwargs)
-    except (ValueError, TypeError) as exc:
-        raise ValueError(f"{source}: {exc}") from None
+    return vehicle_from_schema(validate(VehicleSchema, data, str(source)), source)
 
 
 def vehicle_to_mapping(params: VehicleParams) -> dict:
@@ -380,7 +371,7 @@ def load_vehicle(path) -> VehicleParams:
     path : str or Path
         TOML file in the layout of this module's docstring.
     """
-    return vehicle_from_mapping(load_toml(path), source=str(path))
+    return vehicle_from_schema(read_toml_schema(path, VehicleSchema), source=str(path))
 
 
 def save_vehicle(params: VehicleParams, path) -> None:

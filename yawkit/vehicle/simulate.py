@@ -8,8 +8,9 @@ Example::
                    step_steer(53 / 3.6, 7.85), model="full")
     run.body, run.wheels          # DataFrames; run.to_csv("out")
 
-Case file (TOML; paths relative to the case file; other sections, e.g. the
-photo and marks of a case, are ignored here)::
+Case file (TOML; paths relative to the case file; the schema with every
+unit and range is :class:`yawkit.contracts.schema.CaseSchema`; a ``[photo]``
+and ``[[marks]]`` are validated but not needed here)::
 
     [vehicle]
     file = "vehicle.toml"
@@ -41,12 +42,14 @@ from pathlib import Path
 
 import numpy as np
 
-from yawkit.io.tomlio import load_toml
-from yawkit.tire.params import TireParams, load_tire
+from yawkit.contracts.base import validate
+from yawkit.contracts.schema import ManeuverSchema, RoadSchema
+from yawkit.io.case_file import CaseSource, read_case_source
+from yawkit.tire.params import TireParams
 from yawkit.vehicle._integrate import integrate
 from yawkit.vehicle.full import FullModel
-from yawkit.vehicle.maneuver import Maneuver, TimeTable, read_maneuver_csv
-from yawkit.vehicle.params import VehicleParams, load_vehicle
+from yawkit.vehicle.maneuver import Maneuver, TimeTable, ramp_table, read_maneuver_csv
+from yawkit.vehicle.params import VehicleParams, vehicle_from_schema
 from yawkit.vehicle.planar import PlanarModel
 from yawkit.vehicle.result import SimResult, TableBuilder, time_major
 
@@ -160,25 +163,6 @@ def simulate(
 # Case files
 # ---------------------------------------------------------------------------
 
-_MANEUVER_KEYS = {
-    "v0",
-    "v0_km_h",
-    "t_end",
-    "steer_deg",
-    "steer_start",
-    "steer_ramp",
-    "brake",
-    "brake_start",
-    "brake_ramp",
-    "drive",
-    "table",
-    "x0",
-    "y0",
-    "yaw0_deg",
-    "dt_out",
-}
-_ROAD_KEYS = {"mu"}
-
 
 @dataclass(frozen=True)
 class Case:
@@ -191,105 +175,86 @@ class Case:
     path: Path
 
 
-def _file(section: dict, name: str, base: Path, where: str) -> Path:
-    if "file" not in section:
-        raise ValueError(f'{where}: [{name}] needs file = "..."')
-    p = Path(str(section["file"]))
-    return p if p.is_absolute() else base / p
+def maneuver_from_schema(
+    spec: ManeuverSchema, road: RoadSchema, table: Path | None = None, name: str = "case"
+) -> Maneuver:
+    """Build the :class:`Maneuver` of a case's validated [maneuver] and [road] tables.
 
-
-def _num(table: dict, key: str, default, where: str) -> float:
-    val = table.get(key, default)
-    try:
-        val = float(val)
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}: {key} must be a number, got {val!r}") from None
-    if not np.isfinite(val):
-        raise ValueError(f"{where}: {key} must be finite")
-    return val
-
-
-def _four(table: dict, key: str, where: str) -> np.ndarray:
-    val = table.get(key, 0.0)
-    arr = np.asarray(val, float)
-    if arr.ndim == 0:
-        arr = np.full(4, float(arr))
-    if arr.shape != (4,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{where}: {key} needs 4 finite values FL, FR, RL, RR, got {val!r}")
-    return arr
+    Parameters
+    ----------
+    spec, road : ManeuverSchema, RoadSchema
+        Validated tables (:mod:`yawkit.contracts.schema`; units and ranges there).
+    table : Path, optional
+        The resolved ``[maneuver] table`` CSV; its columns override the steer,
+        brake and drive built from the keys.
+    name : str
+        Name of the maneuver.
+    """
+    steer = ramp_table(spec.steer_start, spec.steer_ramp, np.radians(spec.steer_deg), "steer")
+    brake = ramp_table(spec.brake_start, spec.brake_ramp, spec.brake, "brake")
+    drive = TimeTable.constant(np.asarray(spec.drive, float), "drive")
+    tables = read_maneuver_csv(table) if table is not None else {}
+    kwargs = {"steer": steer, "brake": brake, "drive": drive} | tables
+    return Maneuver(
+        v0=spec.v0_m_s,
+        t_end=spec.t_end,
+        mu=road.mu,
+        x0=spec.x0,
+        y0=spec.y0,
+        yaw0=np.radians(spec.yaw0_deg),
+        name=name,
+        **kwargs,
+    )
 
 
 def maneuver_from_mapping(table: dict, road: dict, base: Path, where: str) -> Maneuver:
-    """Build the :class:`Maneuver` of a case's [maneuver] and [road] tables."""
-    unknown = set(table) - _MANEUVER_KEYS
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) in [maneuver]: {sorted(unknown)}")
-    unknown = set(road) - _ROAD_KEYS
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) in [road]: {sorted(unknown)}")
-    if "v0" in table and "v0_km_h" in table:
-        raise ValueError(f"{where}: give v0 [m/s] or v0_km_h, not both")
-    if "v0_km_h" in table:
-        v0 = _num(table, "v0_km_h", 0.0, where) / 3.6
-    else:
-        v0 = _num(table, "v0", 0.0, where)
-    t_end = _num(table, "t_end", 15.0, where)
-    t_s = _num(table, "steer_start", 1.0, where)
-    ramp = _num(table, "steer_ramp", 0.3, where)
-    if ramp <= 0:
-        raise ValueError(f"{where}: steer_ramp must be > 0")
-    angle = np.radians(_num(table, "steer_deg", 0.0, where))
-    steer = TimeTable([0.0, t_s, t_s + ramp], [0.0, 0.0, angle], "steer")
-    b = _four(table, "brake", where)
-    if np.any(b < 0):
-        raise ValueError(f"{where}: brake torques must be >= 0")
-    b_s = _num(table, "brake_start", 0.0, where)
-    b_r = max(_num(table, "brake_ramp", 0.1, where), 1e-3)
-    brake = TimeTable([0.0, b_s, b_s + b_r], [np.zeros(4), np.zeros(4), b], "brake")
-    drive = TimeTable.constant(_four(table, "drive", where), "drive")
-    tables = {}
-    if "table" in table:
-        p = Path(str(table["table"]))
-        tables = read_maneuver_csv(p if p.is_absolute() else base / p)
-    kwargs = {"steer": steer, "brake": brake, "drive": drive} | tables
-    try:
-        return Maneuver(
-            v0=v0,
-            t_end=t_end,
-            mu=_num(road, "mu", 1.0, where),
-            x0=_num(table, "x0", 0.0, where),
-            y0=_num(table, "y0", 0.0, where),
-            yaw0=np.radians(_num(table, "yaw0_deg", 0.0, where)),
-            name=Path(where).parent.name or "case",
-            **kwargs,
-        )
-    except ValueError as exc:
-        raise ValueError(f"{where}: {exc}") from None
-
-
-def load_case(path) -> Case:
-    """Read a simulation case (see the module docstring for the layout).
+    """Build the :class:`Maneuver` of a case's [maneuver] and [road] tables (plain dicts).
 
     Raises
     ------
     ValueError
-        Naming the file and the problem.
+        One line naming ``where`` and the key (the same schema as the case file).
     """
-    path = Path(path)
-    data = load_toml(path)
-    base = path.parent
-    where = str(path)
-    for name in ("vehicle", "tire", "maneuver"):
-        if not isinstance(data.get(name), dict):
-            raise ValueError(f"{where}: missing section [{name}]")
-    vehicle = load_vehicle(_file(data["vehicle"], "vehicle", base, where))
-    tire = load_tire(_file(data["tire"], "tire", base, where))
-    road = data.get("road", {})
-    if not isinstance(road, dict):
-        raise ValueError(f"{where}: [road] must be a table")
-    man = maneuver_from_mapping(data["maneuver"], road, base, where)
-    dt_out = _num(data["maneuver"], "dt_out", DT_OUT, where)
-    return Case(vehicle, tire, man, dt_out, path)
+    spec = validate(ManeuverSchema, table, f"{where}: [maneuver]")
+    road_spec = validate(RoadSchema, road, f"{where}: [road]")
+    csv = None
+    if spec.table is not None:
+        p = Path(spec.table)
+        csv = p if p.is_absolute() else Path(base) / p
+    return maneuver_from_schema(spec, road_spec, csv, Path(where).parent.name or "case")
+
+
+def case_from_source(src: CaseSource) -> Case:
+    """The simulation :class:`Case` of a case file read by :func:`read_case_source`."""
+    spec = src.schema
+    try:
+        vehicle = vehicle_from_schema(src.vehicle, str(src.vehicle_file))
+        tire = TireParams.from_schema(src.tire, str(src.tire_file))
+        man = maneuver_from_schema(
+            spec.maneuver, spec.road, src.maneuver_table, src.path.parent.name or "case"
+        )
+    except ValueError as exc:
+        text = str(exc)
+        named = text.startswith((str(src.path), str(src.vehicle_file), str(src.tire_file)))
+        if src.maneuver_table is not None:
+            named = named or text.startswith(str(src.maneuver_table))
+        raise ValueError(text if named else f"{src.path}: {text}") from None
+    return Case(vehicle, tire, man, spec.maneuver.dt_out, src.path)
+
+
+def load_case(path) -> Case:
+    """Read a simulation case: [vehicle], [tire], [maneuver], [road] of a case file.
+
+    The file goes through the one case schema
+    (:func:`yawkit.io.case_file.read_case_source`); a ``[photo]`` and
+    ``[[marks]]`` are validated when present but their files are not needed.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the key and the problem.
+    """
+    return case_from_source(read_case_source(path, analysis=False))
 
 
 def run_case(path, model: str = "full", progress: bool = False) -> SimResult:

@@ -1,0 +1,157 @@
+"""A case file loaded once: validated, its vehicle, tire and maneuver built, handed on.
+
+:func:`load_case_file` reads the case TOML and the vehicle and tire files it
+names once, through the one schema (:mod:`yawkit.contracts.schema`, read by
+:func:`yawkit.io.case_file.read_case_source`), builds the vehicle, tire and
+maneuver of the domain and returns them with the rest of the case in a
+:class:`CaseFile`. Every step of :mod:`yawkit.case` takes that object; nothing
+parses the file a second time. The layout is in :mod:`yawkit.io.case_file`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
+from yawkit.contracts.schema import CaseSchema
+from yawkit.io.case_file import WHEELS, CaseSource, MarkSpec, read_case_source
+from yawkit.tire.params import TireParams
+from yawkit.vehicle.maneuver import Maneuver
+from yawkit.vehicle.params import VehicleParams
+from yawkit.vehicle.simulate import case_from_source
+
+__all__ = ["WHEELS", "CaseFile", "MarkSpec", "load_case_file"]
+
+
+@dataclass(frozen=True)
+class CaseFile:
+    """A validated case, paths resolved, its vehicle, tire and maneuver built.
+
+    Attributes
+    ----------
+    path : Path
+        The case file.
+    meta : dict of str -> str
+        ``[case]``: id, analyst, date, description, ...
+    image : Path
+        The orthophoto.
+    world, scale_points : Path or None
+        Its georeference (both None for a GeoTIFF that carries its own).
+    crs : str or None
+        The CRS of the plan frame, when the case names one.
+    marks : tuple of MarkSpec
+        The measured marks.
+    mu, mu_sd : float
+        Road friction measured on site and its standard uncertainty [-].
+    mu_kind : str
+        What ``mu`` is: "peak" or "sliding".
+    p_percent : float
+        p% of eq. (18) [%].
+    kinematics : str
+        Block kinematics of the mark model: "consistent" or "paper".
+    model : str
+        Vehicle model, "full" or "fast".
+    csf_chord : float
+        Chord of the critical-speed circle fit [m].
+    vehicle : VehicleParams
+    tire : TireParams
+    maneuver : Maneuver
+        The ``[maneuver]`` with the road's mu.
+    dt_out : float
+        Output step of the simulation [s].
+    reconstruct : ReconstructSpec or None
+    evidence : EvidenceSpec or None
+        The ``[reconstruct]`` and ``[evidence]`` tables, when given.
+    schema : CaseSchema
+        The validated file as read (all tables, with their defaults).
+    source : CaseSource
+        The validated case and parameter files, with the resolved paths.
+    """
+
+    path: Path
+    meta: dict[str, str]
+    image: Path
+    world: Path | None
+    scale_points: Path | None
+    marks: tuple[MarkSpec, ...]
+    mu: float
+    mu_sd: float
+    p_percent: float
+    vehicle: VehicleParams
+    tire: TireParams
+    maneuver: Maneuver
+    dt_out: float
+    schema: CaseSchema = field(repr=False)
+    source: CaseSource = field(repr=False)
+    model: str = "full"
+    csf_chord: float = 20.0
+    mu_kind: str = "peak"
+    kinematics: str = "consistent"
+    crs: str | None = None
+    reconstruct: ReconstructSpec | None = None
+    evidence: EvidenceSpec | None = None
+
+    @property
+    def raw(self) -> dict:
+        """The parsed TOML of the case file, as read."""
+        return self.source.raw
+
+    def input_files(self) -> dict[str, Path]:
+        """Every input file of the case by role, for the reproducibility block."""
+        files = {"case": self.path, "photo": self.image}
+        if self.world is not None:
+            files["world file"] = self.world
+        if self.scale_points is not None:
+            files["scale points"] = self.scale_points
+        for m in self.marks:
+            files[f"centreline {m.wheel}"] = m.centerline
+        files["vehicle"] = self.source.vehicle_file
+        files["tire"] = self.source.tire_file
+        if self.source.maneuver_table is not None:
+            files["maneuver table"] = self.source.maneuver_table
+        return files
+
+
+def load_case_file(path) -> CaseFile:
+    """Read and validate a case file, once, and build what it describes.
+
+    Parameters
+    ----------
+    path : str or Path
+        The case TOML file (layout in :mod:`yawkit.io.case_file`).
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the key and the problem: an unknown key
+        (with a "did you mean"), a value outside its declared range, a
+        missing section, a file not found, or parameters that disagree.
+    """
+    src = read_case_source(path, analysis=True)
+    sim = case_from_source(src)
+    spec = src.schema
+    return CaseFile(
+        path=src.path,
+        meta=spec.case.as_text(),
+        image=src.image,
+        world=src.world,
+        scale_points=src.scale_points,
+        marks=src.marks,
+        mu=spec.road.mu,
+        mu_sd=spec.road.mu_sd,
+        p_percent=spec.deposition.p_percent,
+        vehicle=sim.vehicle,
+        tire=sim.tire,
+        maneuver=sim.maneuver,
+        dt_out=sim.dt_out,
+        schema=spec,
+        source=src,
+        model=spec.analysis.model,
+        csf_chord=spec.analysis.csf_chord,
+        mu_kind=spec.road.mu_kind,
+        kinematics=spec.deposition.kinematics,
+        crs=spec.photo.crs,
+        reconstruct=spec.reconstruct,
+        evidence=spec.evidence,
+    )
