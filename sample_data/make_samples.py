@@ -58,6 +58,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
+from yawkit.constants import KMH, WHEELS
 from yawkit.imaging.render_marks import Confusers, render_scene
 from yawkit.io.georef import write_world_file
 from yawkit.io.tomlio import load_toml
@@ -144,7 +145,7 @@ scales it), so the heavily loaded outer wheels never reach 95 % of mu F_z. At 80
 four wheels mark (t ~ 1.1-4.6 s), as they do on the road.""",
         truth_v0_km_h=54.0,
         photo_t_range=(1.0, 2.75),
-        frame=("FL", "FR", "RL", "RR"),
+        frame=WHEELS,
         pixel_size=0.004,
         rotation_deg=4.0,
         jpeg_quality=85,
@@ -426,7 +427,7 @@ def truth_run(sample: Sample, case, truth_tread: Tread):
     run : SimResult
     marks : MarkSet
     """
-    man = dataclasses.replace(case.maneuver, v0=sample.truth_v0_km_h / 3.6)
+    man = dataclasses.replace(case.maneuver, v0=sample.truth_v0_km_h / KMH)
     run = simulate(case.vehicle, case.tire, man, "full", case.dt_out)
     return run, deposit_marks(run.wheels, truth_tread, p_percent=sample.p_percent)
 

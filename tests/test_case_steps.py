@@ -23,7 +23,7 @@ def test_imprint_scales_closed_form():
     scales = imprint_scales(case.sim_case.vehicle, tire)
     # Table 1: RR carries 350 kg at rest (the vehicle tests check the loads to 1 %)
     assert scales["RR"] == pytest.approx(
-        _closed_form_scale(350 * 9.81, tire.r0, tire.c_R), rel=2e-3
+        _closed_form_scale(350 * 9.80665, tire.r0, tire.c_R), rel=2e-3
     )
     assert 0.94 < scales["FR"] < scales["RR"] < 1.0  # more load, more deflection
 

@@ -100,7 +100,7 @@ def test_csf_chord_json(capsys):
     d = json.loads(out)
     r = 20**2 / (8 * 1.2) + 0.6
     assert d["radius_m"] == pytest.approx(r)
-    assert d["speed_m_s"] == pytest.approx(math.sqrt(0.8 * 9.81 * r))
+    assert d["speed_m_s"] == pytest.approx(math.sqrt(0.8 * 9.80665 * r))  # standard gravity
     assert d["speed_km_h"] == pytest.approx(3.6 * d["speed_m_s"])
     assert d["radius_m_sd"] > 0 and d["speed_m_s_sd"] > 0
 

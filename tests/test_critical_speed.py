@@ -11,8 +11,8 @@ FT, INCH = 0.3048, 0.0254
 
 
 def test_eq1_hand_computed():
-    # mu = 0.8, r = 50 m, g = 9.81: v = sqrt(392.4) = 19.80909 m/s
-    assert float(csf.critical_speed(0.8, 50.0)) == pytest.approx(19.80909, abs=1e-5)
+    # mu = 0.8, r = 50 m, standard gravity g = 9.80665: v = sqrt(392.266) = 19.80571 m/s
+    assert float(csf.critical_speed(0.8, 50.0)) == pytest.approx(19.80571, abs=1e-5)
     # paper's g = 9.8: sqrt(0.8*9.8*50) = sqrt(392) = 19.79899
     assert float(csf.critical_speed(0.8, 50.0, g=9.8)) == pytest.approx(19.79899, abs=1e-5)
 
@@ -65,7 +65,7 @@ def test_speed_from_polyline_20m_chord():
     # the segment's interpolated end points sit on 0.2 m polyline chords, whose
     # sagitta 0.2^2/(8 r) = 8e-5 m bounds how far the fit can move
     assert est.radius == pytest.approx(r, rel=1e-4)
-    assert est.speed == pytest.approx(math.sqrt(0.8 * 9.81 * r), rel=1e-4)
+    assert est.speed == pytest.approx(math.sqrt(0.8 * 9.80665 * r), rel=1e-4)
     seg = csf.chord_segment(pts, 20.0, 5.0)
     length = np.hypot(*np.diff(seg, axis=0).T).sum()
     assert length == pytest.approx(20.0, rel=1e-3)

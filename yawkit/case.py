@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from yawkit.case_file import CaseFile, load_case_file
+from yawkit.constants import KMH, WHEELS
 
 Progress = Callable[[str], None]
 
@@ -106,8 +107,7 @@ def imprint_scales(vehicle, tire) -> dict[str, float]:
 
     loads = quasi_static_loads(vehicle, 0.0, 0.0)
     return {
-        w: float(imprint_scale(fz, tire.r0, tire.c_R))
-        for w, fz in zip(("FL", "FR", "RL", "RR"), loads, strict=True)
+        w: float(imprint_scale(fz, tire.r0, tire.c_R)) for w, fz in zip(WHEELS, loads, strict=True)
     }
 
 
@@ -189,7 +189,7 @@ def simulate_case(sim_case, settings: Settings, model: str, progress: Progress =
     from yawkit.vehicle import simulate
 
     man = dataclasses.replace(sim_case.maneuver, v0=settings.v0, mu=settings.mu)
-    progress(f"simulating ({model} model, v0 = {settings.v0 * 3.6:.1f} km/h, mu = {settings.mu:g})")
+    progress(f"simulating ({model} model, v0 = {settings.v0 * KMH:.1f} km/h, mu = {settings.mu:g})")
     return simulate(sim_case.vehicle, sim_case.tire, man, model, sim_case.dt_out)
 
 

@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from yawkit import __version__
+from yawkit.constants import KMH, G
 
 
 class UsageError(Exception):
@@ -234,7 +235,7 @@ def _add_csf(sub) -> None:
         help="middle ordinate M [m] (with --chord)",
     )
     p.add_argument("--mu", type=_finite("--mu"), required=True, help="friction coefficient [-]")
-    p.add_argument("--g", type=_finite("--g"), default=9.81, help="gravity [m/s^2] (9.81)")
+    p.add_argument("--g", type=_finite("--g"), default=G, help=f"gravity [m/s^2] ({G})")
     p.add_argument("--sd-chord", type=_nonneg("--sd-chord"), default=0.0)
     p.add_argument("--sd-middle-ordinate", type=_nonneg("--sd-middle-ordinate"), default=0.0)
     p.add_argument("--sd-mu", type=_nonneg("--sd-mu"), default=0.0)
@@ -283,7 +284,7 @@ def _run_csf(args) -> None:
     lines = [
         f"radius [m]    {_pm(est.radius, est.radius_sd, '.2f')}",
         f"speed [m/s]   {_pm(est.speed, est.speed_sd, '.2f')}",
-        f"speed [km/h]  {_pm(est.speed_km_h, est.speed_sd * 3.6, '.1f')}",
+        f"speed [km/h]  {_pm(est.speed_km_h, est.speed_sd * KMH, '.1f')}",
     ]
     _emit(out, args.json, lines)
 
@@ -414,7 +415,7 @@ def _run_simulate(args) -> None:
     out = {
         "model": s["model"],
         "initial_speed": s["initial_speed"],
-        "initial_speed_km_h": s["initial_speed"] * 3.6,
+        "initial_speed_km_h": s["initial_speed"] * KMH,
         "final_yaw_deg": math.degrees(s["final_yaw"]),
         "yaw_change_deg": math.degrees(s["yaw_change"]),
         "travel_distance": s["travel_distance"],
@@ -427,7 +428,7 @@ def _run_simulate(args) -> None:
     end = "yaw at rest" if s["at_rest"] else "yaw at t_end"
     lines = [
         f"model            {s['model']}",
-        f"initial speed    {s['initial_speed']:.2f} m/s ({s['initial_speed'] * 3.6:.1f} km/h)",
+        f"initial speed    {s['initial_speed']:.2f} m/s ({s['initial_speed'] * KMH:.1f} km/h)",
         f"{end:17s}{out['final_yaw_deg']:.1f} deg" + ("" if s["at_rest"] else " (not at rest)"),
         f"travel distance  {s['travel_distance']:.2f} m",
         f"duration         {s['duration']:.3f} s",

@@ -18,7 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-G_DEFAULT = 9.81  # [m/s^2]; the paper uses 9.8
+from yawkit.constants import KMH, G
+
+G_DEFAULT = G  # standard gravity [m/s^2]; the paper uses 9.8
 
 
 def critical_speed(mu, radius, g: float = G_DEFAULT):
@@ -92,7 +94,7 @@ class SpeedEstimate:
     @property
     def speed_km_h(self) -> float:
         """Speed [km/h]."""
-        return self.speed * 3.6
+        return self.speed * KMH
 
     def to_dict(self) -> dict:
         """SI values with ``*_sd`` companions, plus ``speed_km_h``."""
@@ -102,7 +104,7 @@ class SpeedEstimate:
             "speed_m_s": self.speed,
             "speed_m_s_sd": self.speed_sd,
             "speed_km_h": self.speed_km_h,
-            "speed_km_h_sd": self.speed_sd * 3.6,
+            "speed_km_h_sd": self.speed_sd * KMH,
         }
 
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
+from yawkit.constants import KMH
+
 #: Relative pitch lengths offered for a non-uniform shoulder (3 pitch classes).
 PITCH_PATTERNS = {
     "uniform": None,
@@ -122,8 +124,8 @@ class CaseDashboard:
             continuous_update=False, style=style,
         )  # fmt: skip
         self.speed = w.FloatSlider(
-            value=round(s.v0 * 3.6, 1), min=max(5.0, round(0.5 * s.v0 * 3.6)),
-            max=round(1.5 * s.v0 * 3.6), step=0.5, description="initial speed [km/h]",
+            value=round(s.v0 * KMH, 1), min=max(5.0, round(0.5 * s.v0 * KMH)),
+            max=round(1.5 * s.v0 * KMH), step=0.5, description="initial speed [km/h]",
             continuous_update=False, style=style,
         )  # fmt: skip
         self.image = w.Image(format="png", layout=w.Layout(width="900px"))
@@ -167,7 +169,7 @@ class CaseDashboard:
             pattern=PITCH_PATTERNS[self.pattern.value],
             p_percent=self.p_percent.value,
             mu=self.mu.value,
-            v0=self.speed.value / 3.6,
+            v0=self.speed.value / KMH,
         )
         self.image.value = overlay_png(self.case)
         self.numbers.value = numbers_html(rms)

@@ -14,6 +14,8 @@ from collections.abc import Iterable
 import numpy as np
 import pandas as pd
 
+from yawkit.constants import WHEELS
+
 #: Every column of the contract, in the order of DESIGN.md.
 WHEELTRACK_COLUMNS: tuple[str, ...] = (
     "t",
@@ -50,7 +52,7 @@ MARK_INPUT_COLUMNS: tuple[str, ...] = tuple(
 )
 
 #: Wheel ids of a car; other vehicles use ``A<axle><L|R>``, e.g. ``A3L``.
-CAR_WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
+CAR_WHEELS: tuple[str, ...] = WHEELS
 _AXLE_WHEEL = re.compile(r"^A[1-9][0-9]?[LR]$")
 
 # |e| of the contact-frame unit vectors may deviate from 1 by this much.

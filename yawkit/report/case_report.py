@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from yawkit.constants import KMH
 from yawkit.report.document import ReportDoc, Section, reproducibility_block
 from yawkit.report.figures import profiles_figure, simulation_figure, slips_figure
 
@@ -66,7 +67,7 @@ def _inputs_table(case) -> pd.DataFrame:
         ("vehicle", getattr(sim.vehicle, "name", "")),
         ("tire", f"{sim.tire.name} ({sim.tire.size})"),
         ("simulated tread pitch [mm]", f"{case.tread_pitch * 1e3:.2f}"),
-        ("initial speed [km/h]", f"{s.v0 * 3.6:.1f}"),
+        ("initial speed [km/h]", f"{s.v0 * KMH:.1f}"),
         ("road mu [-]", f"{s.mu:g} (SD {cf.mu_sd:g})"),
         ("p% of eq. (18)", f"{s.p_percent:g}"),
         ("vehicle model", cf.model),
@@ -167,7 +168,7 @@ def sim_summary_text(sim) -> str:
     """One sentence on the simulated run."""
     s = sim.summary()
     return (
-        f"{s['model']} model: initial speed {s['initial_speed'] * 3.6:.1f} km/h, yaw angle "
+        f"{s['model']} model: initial speed {s['initial_speed'] * KMH:.1f} km/h, yaw angle "
         f"at rest {np.degrees(s['final_yaw']):.0f} deg, travel {s['travel_distance']:.1f} m "
         f"in {s['duration']:.2f} s."
     )

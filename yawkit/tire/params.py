@@ -10,7 +10,7 @@ TOML layout. The mark model reads ``[geometry] r0``, ``[vertical] c_R``,
 ``[tread] width`` and ``[tread] n_blocks`` or ``[tread] pitch_sequence``
 directly; pairs are ``[at Fz_nom, at 2 Fz_nom]``::
 
-    [meta]          name, source, size (strings; name required)
+    [meta]          name, source, size, notes (strings; name required)
     [geometry]      r0 [m]
     [load]          Fz_nom [N], optional Fz_max [N]
     [vertical]      c_R [N/m], d_R [N s/m], optional c_z_nom, c_z_2nom [N/m]
@@ -24,6 +24,9 @@ directly; pairs are ``[at Fz_nom, at 2 Fz_nom]``::
     [rolling]       f_R [-]
 
 Slips in these files are Rill's TMeasy slips (see :mod:`yawkit.tire.tmeasy`).
+Files are validated by :class:`yawkit.contracts.schema.TireSchema`, which
+declares each key's unit and range: an unknown key is refused with the key
+that was probably meant (``mu_0`` -> "did you mean 'mu0'?"), never kept aside.
 """
 
 from __future__ import annotations

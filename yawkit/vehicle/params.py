@@ -17,6 +17,9 @@ TOML layout (angles in degrees in the file, ``*_deg`` keys; radians inside)::
     [wheels]       inertia = [front, rear], driven = "front" | "rear" | "all"
     [aero]         enabled, cd_area [m^2], air_density [kg/m^3]
 
+Files are validated by :class:`yawkit.contracts.schema.VehicleSchema` (units
+and ranges declared there; unknown keys refused with a "did you mean").
+
 The wheel loads define the mass and the position of the centre of gravity, so
 that the static wheel loads of the model are exactly those of the file (the
 paper's Table 1); ``cg_to_front_axle`` is checked against them.
