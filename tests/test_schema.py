@@ -34,6 +34,20 @@ def _refused(write_case, data, *needles, loader=load_case_file, name="case.toml"
     return _one_line(exc, write_case.folder / name, *needles)
 
 
+def _file_refused(write_case, name, loader, change, *needles):
+    """A sample's vehicle or tire file with ``change(data)`` applied is refused by ``loader``."""
+    data = write_case.sample(name)
+    change(data)
+    path = write_case.file(name, data)
+    with pytest.raises(ValueError) as exc:
+        loader(path)
+    return _one_line(exc, path, *needles)
+
+
+def _setter(section, key, value):
+    return lambda data: data[section].__setitem__(key, value)
+
+
 # --------------------------------------------------------------------------
 # A typo silently changes a result: now refused with the key that was meant
 # --------------------------------------------------------------------------
@@ -58,23 +72,21 @@ def test_case_typo_is_refused_with_the_key_meant(write_case, case_dict, section,
 
 
 def test_tire_typo_mu_0_is_refused(write_case, case_dict):
-    tire = write_case.sample("tire.toml")
-    tire["friction"]["mu_0"] = tire["friction"].pop("mu0")
-    path = write_case.file("tire.toml", tire)
-    with pytest.raises(ValueError) as exc:
-        load_tire(path)
-    _one_line(exc, path, "friction.mu_0: unknown key 'mu_0'; did you mean 'mu0'?")
+    def typo(tire):
+        tire["friction"]["mu_0"] = tire["friction"].pop("mu0")
+
+    needle = "friction.mu_0: unknown key 'mu_0'; did you mean 'mu0'?"
+    _file_refused(write_case, "tire.toml", load_tire, typo, needle)
     # and through the case that names it
     _refused(write_case, case_dict, "mu0", name="tire.toml")
 
 
 def test_vehicle_typo_is_refused(write_case):
-    car = write_case.sample("vehicle.toml")
-    car["mass"]["cg_heigth"] = car["mass"].pop("cg_height")
-    path = write_case.file("vehicle.toml", car)
-    with pytest.raises(ValueError) as exc:
-        load_vehicle(path)
-    _one_line(exc, path, "mass.cg_heigth: unknown key", "did you mean 'cg_height'?")
+    def typo(car):
+        car["mass"]["cg_heigth"] = car["mass"].pop("cg_height")
+
+    needles = ("mass.cg_heigth: unknown key", "did you mean 'cg_height'?")
+    _file_refused(write_case, "vehicle.toml", load_vehicle, typo, *needles)
 
 
 def test_key_in_the_wrong_table_says_where_it_belongs(write_case, case_dict):
@@ -230,12 +242,8 @@ def test_one_mark_per_wheel(write_case, case_dict):
     ],
 )
 def test_absurd_vehicle_value_is_refused(write_case, case_dict, section, key, value, needle):
-    car = write_case.sample("vehicle.toml")
-    car[section][key] = value
-    path = write_case.file("vehicle.toml", car)
-    with pytest.raises(ValueError) as exc:
-        load_vehicle(path)
-    _one_line(exc, path, needle)
+    change = _setter(section, key, value)
+    _file_refused(write_case, "vehicle.toml", load_vehicle, change, needle)
     _refused(write_case, case_dict, needle, name="vehicle.toml")  # through the case too
 
 
@@ -260,24 +268,16 @@ def test_nan_inertia_is_refused_by_the_parameters_too():
     ],
 )
 def test_absurd_tire_value_is_refused(write_case, section, key, value, needle):
-    tire = write_case.sample("tire.toml")
-    tire[section][key] = value
-    path = write_case.file("tire.toml", tire)
-    with pytest.raises(ValueError) as exc:
-        load_tire(path)
-    _one_line(exc, path, needle)
+    _file_refused(write_case, "tire.toml", load_tire, _setter(section, key, value), needle)
 
 
 def test_tire_pitch_sequence_in_millimetres_is_refused(write_case):
-    tire = write_case.sample("tire.toml")
-    r0 = tire["geometry"]["r0"]
-    n = 64
-    tire["tread"].pop("n_blocks")
-    tire["tread"]["pitch_sequence"] = [2 * np.pi * r0 / n * 1e3] * n  # mm, not m
-    path = write_case.file("tire.toml", tire)
-    with pytest.raises(ValueError) as exc:
-        load_tire(path)
-    _one_line(exc, path, "tread.pitch_sequence[0]:", "looks like millimetres")
+    def millimetres(tire):
+        n = tire["tread"].pop("n_blocks")
+        tire["tread"]["pitch_sequence"] = [2 * np.pi * tire["geometry"]["r0"] / n * 1e3] * n
+
+    needles = ("tread.pitch_sequence[0]:", "looks like millimetres")
+    _file_refused(write_case, "tire.toml", load_tire, millimetres, *needles)
 
 
 # --------------------------------------------------------------------------
@@ -286,12 +286,8 @@ def test_tire_pitch_sequence_in_millimetres_is_refused(write_case):
 
 
 def test_n_blocks_bomb(write_case):
-    tire = write_case.sample("tire.toml")
-    tire["tread"]["n_blocks"] = 10**10
-    path = write_case.file("tire.toml", tire)
-    with pytest.raises(ValueError) as exc:
-        load_tire(path)
-    _one_line(exc, path, "tread.n_blocks: must lie in [1, 500], got 10000000000")
+    needle = "tread.n_blocks: must lie in [1, 500], got 10000000000"
+    _file_refused(write_case, "tire.toml", load_tire, _setter("tread", "n_blocks", 10**10), needle)
 
 
 @pytest.mark.parametrize(
