@@ -7,6 +7,7 @@ physical limits (a passenger car, a road, a tire), not values from the code.
 
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -363,3 +364,28 @@ def test_contracts_and_io_import_no_domain():
     loaded = json.loads(run.stdout)
     allowed = ("yawkit", "yawkit.constants", "yawkit.contracts", "yawkit.io")
     assert all(m in allowed or m.startswith(allowed[2:]) for m in loaded), loaded
+
+
+def test_toml_is_written_by_tomli_w_and_reads_back(tmp_path, case_dict):
+    from yawkit.io.tomlio import dump_toml, load_toml
+
+    odd = 'quote " backslash \\ newline\n'
+    data = case_dict | {"extra": {"pair": (1.0, np.float64(2.5)), "text": odd, "gone": None}}
+    path = tmp_path / "c.toml"
+    dump_toml(data, path)
+    back = load_toml(path)
+    assert back["marks"] == case_dict["marks"] and back["maneuver"] == case_dict["maneuver"]
+    assert back["extra"] == {"pair": [1.0, 2.5], "text": odd}  # tuples as lists, None left out
+
+
+def test_version_names_the_commit():
+    # setuptools-scm: the installed version carries the git commit (+g<hash>) it was built at
+    import importlib.metadata
+    import re
+
+    import yawkit
+
+    root = Path(__file__).resolve().parents[1]
+    assert yawkit.__version__ == importlib.metadata.version("yawkit")
+    if (root / ".git").exists():
+        assert re.search(r"\+g[0-9a-f]{7,}", yawkit.__version__), yawkit.__version__

@@ -62,12 +62,11 @@ def _item(ann: Any) -> Any:
     return None
 
 
-def _resolve(model: type[BaseModel], loc: tuple) -> tuple[FieldInfo | None, Any, type | None]:
-    """The field info of the last named key in ``loc``, the annotation at ``loc`` and
-    the model holding that key."""
+def _resolve(model: type[BaseModel], loc: tuple) -> tuple[FieldInfo | None, Any]:
+    """The field info of the last named key in ``loc``, and the annotation at ``loc``
+    (an item's annotation when ``loc`` ends with a list index); None where unknown."""
     ann: Any = model
     info: FieldInfo | None = None
-    holder: type[BaseModel] | None = None
     for part in loc:
         if isinstance(part, int):
             ann = _item(ann)
@@ -76,11 +75,10 @@ def _resolve(model: type[BaseModel], loc: tuple) -> tuple[FieldInfo | None, Any,
             continue
         sub = _submodel(ann)
         if sub is None or part not in sub.model_fields:
-            return info, None, sub
-        holder = sub
+            return info, None
         info = sub.model_fields[part]
         ann = info.annotation
-    return info, ann, holder
+    return info, ann
 
 
 def _bounds(meta: list) -> dict[str, float]:
@@ -137,49 +135,64 @@ _TYPE_WORDS = {
 }
 
 
+def _unknown_key(model: type[BaseModel], loc: tuple, value: Any) -> str:
+    """An unknown key: the key probably meant, or the table it belongs in, or the keys."""
+    name = str(loc[-1]) if loc else "?"
+    parent = _submodel(_resolve(model, loc[:-1])[1]) if len(loc) > 1 else model
+    known = list(parent.model_fields) if parent is not None else []
+    section = len(loc) == 1 and isinstance(value, dict)
+    msg = "unknown section" if section else f"unknown key {name!r}"
+    hint = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+    if hint:
+        meant = f"[{hint[0]}]" if section else repr(hint[0])
+        return f"{msg}; did you mean {meant}?"
+    home = _home_of(model, name) if len(loc) == 2 else None
+    if home:
+        return f"{msg}; it belongs in [{home}]"
+    return f"{msg}; expected one of {sorted(known)}"
+
+
+def _out_of_range(info: FieldInfo | None, ann: Any, loc: tuple, err: dict) -> str:
+    """A value outside its declared range: the whole range and the unit."""
+    if isinstance(loc[-1], int):
+        b = _ann_bounds(ann)
+    else:
+        b = _bounds(list(info.metadata)) | _ann_bounds(info.annotation) if info else {}
+    ctx = err.get("ctx") or {}
+    b = b or {k: v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")}
+    return f"must lie in {_range_text(b)}{_unit(info)}, got {_got(err.get('input'))}"
+
+
+def _wrong_length(info: FieldInfo | None, err: dict) -> str:
+    """A list with too few or too many values: how many, and what they are."""
+    ctx = err.get("ctx") or {}
+    meta = list(info.metadata) if info is not None else []
+    n_min = next((m.min_length for m in meta if hasattr(m, "min_length")), ctx.get("min_length"))
+    n_max = next((m.max_length for m in meta if hasattr(m, "max_length")), ctx.get("max_length"))
+    want = f"{n_min}" if n_min == n_max else f"{n_min or 0} to {n_max or 'any'}"
+    what = f" ({info.description})" if info is not None and info.description else ""
+    return f"needs {want} values{what}, got {ctx.get('actual_length', '?')}"
+
+
+_RANGE_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal")
+
+
 def _message(err: dict, model: type[BaseModel]) -> str:
+    """The problem of one pydantic error, in words, with the declared range and unit."""
     loc = tuple(err.get("loc", ()))
     kind = err.get("type", "")
-    ctx = err.get("ctx") or {}
-    info, ann, _ = _resolve(model, loc)
+    info, ann = _resolve(model, loc)
     if kind == "extra_forbidden":
-        name = str(loc[-1]) if loc else "?"
-        parent = _submodel(_resolve(model, loc[:-1])[1]) if len(loc) > 1 else model
-        known = list(parent.model_fields) if parent is not None else []
-        section = len(loc) == 1 and isinstance(err.get("input"), dict)
-        hint = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
-        msg = "unknown section" if section else f"unknown key {name!r}"
-        if hint:
-            meant = f"[{hint[0]}]" if section else repr(hint[0])
-            return f"{msg}; did you mean {meant}?"
-        home = _home_of(model, name) if len(loc) == 2 else None
-        if home:
-            return f"{msg}; it belongs in [{home}]"
-        return msg + f"; expected one of {sorted(known)}"
+        return _unknown_key(model, loc, err.get("input"))
     if kind == "missing":
-        if _submodel(info.annotation if info is not None else None) is not None:
-            return "missing section"
-        return "missing (required)"
-    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
-        if isinstance(loc[-1], int):
-            b = _ann_bounds(ann)
-        else:
-            b = _bounds(list(info.metadata)) | _ann_bounds(info.annotation) if info else {}
-        b = b or {k: v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")}
-        return f"must lie in {_range_text(b)}{_unit(info)}, got {_got(err.get('input'))}"
+        return "missing section" if _submodel(getattr(info, "annotation", None)) else "missing"
+    if kind in _RANGE_ERRORS:
+        return _out_of_range(info, ann, loc, err)
     if kind in ("too_short", "too_long"):
-        n_min = ctx.get("min_length")
-        n_max = ctx.get("max_length")
-        lens = [m for m in (info.metadata if info is not None else []) if hasattr(m, "min_length")]
-        lens += [m for m in (info.metadata if info is not None else []) if hasattr(m, "max_length")]
-        n_min = next((m.min_length for m in lens if hasattr(m, "min_length")), n_min)
-        n_max = next((m.max_length for m in lens if hasattr(m, "max_length")), n_max)
-        want = f"{n_min}" if n_min == n_max else f"{n_min or 0} to {n_max if n_max else 'any'}"
-        what = f" ({info.description})" if info is not None and info.description else ""
-        return f"needs {want} values{what}, got {ctx.get('actual_length', '?')}"
-    msg = str(err.get("msg", "invalid value"))
-    if kind == "model_type" or kind == "dict_type":
+        return _wrong_length(info, err)
+    if kind in ("model_type", "dict_type"):
         return f"must be a table, got {_got(err.get('input'))}"
+    msg = str(err.get("msg", "invalid value"))
     if msg.startswith("Value error, "):
         return msg[len("Value error, ") :]
     if msg.startswith("Input should be "):
