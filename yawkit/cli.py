@@ -11,7 +11,9 @@ import argparse
 import json
 import math
 import sys
+import warnings
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -75,6 +77,52 @@ def _pm(value, sd, fmt: str) -> str:
     if sd is None:
         return format(value, fmt)
     return f"{format(value, fmt)} ± {format(sd, fmt)}"
+
+
+def _add_overwrite(p) -> None:
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="allow writing into an existing non-empty folder that yawkit did not make",
+    )
+
+
+class _Progress:
+    """A tqdm bar on stderr fed by the domain's ``progress(stage, fraction)`` callback.
+
+    Shown only when stderr is a terminal; the domain itself never prints.
+    """
+
+    def __init__(self, command: str, enabled: bool = True):
+        from tqdm import tqdm
+
+        self._bar = tqdm(
+            total=100,
+            desc=f"yawkit {command}",
+            file=sys.stderr,
+            disable=not (enabled and sys.stderr.isatty()),
+            leave=False,
+            bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {elapsed}",
+        )
+        self._command = command
+
+    def __call__(self, stage: str, fraction: float) -> None:
+        self._bar.set_description_str(f"yawkit {self._command}: {stage}", refresh=False)
+        self._bar.n = round(100 * min(max(float(fraction), 0.0), 1.0))
+        self._bar.refresh()
+
+    def message(self, text: str) -> None:
+        """A step message from the case workflow (stage without a fraction)."""
+        self(text, self._bar.n / 100)
+
+    def close(self) -> None:
+        self._bar.close()
+
+    def __enter__(self) -> _Progress:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 # ---------------------------------------------------------------------------
@@ -326,6 +374,7 @@ def _add_marks(sub) -> None:
         help="friction coefficient for eq. (18) [-] (default: the WheelTrack's mu column)",
     )
     p.add_argument("--out", required=True, help="output folder (created if missing)")
+    _add_overwrite(p)
     p.add_argument("--photo", help="orthophoto of the real marks, for DIR/overlay.png")
     p.add_argument("--world", help="world file of --photo (.jgw, .pgw, .tfw, .wld)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -333,36 +382,34 @@ def _add_marks(sub) -> None:
 
 
 def _run_marks(args) -> None:
-    from pathlib import Path
-
     from yawkit.io.dxf import write_markset_dxf
     from yawkit.io.markset_csv import read_wheeltrack_csv, write_striations_csv
+    from yawkit.io.output import Outputs
     from yawkit.io.tomlio import load_toml
     from yawkit.marks import deposit_marks, tread_from_mapping
 
     if (args.photo is None) != (args.world is None):
         raise UsageError("--photo and --world go together")
-    try:
+    final = Path(args.out) if args.out else None
+    with Outputs([args.wheels, args.tire, args.photo, args.world], args.overwrite) as outs:
+        out = outs.folder(args.out, "--out")
         tread = tread_from_mapping(load_toml(args.tire), source=args.tire)
         track = read_wheeltrack_csv(args.wheels)
-        marks = deposit_marks(track, tread, p_percent=args.p_percent, mu=args.mu)
-        out = Path(args.out)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ValueError(f"{out}: cannot create the output folder ({exc})") from None
-        files = [str(write_markset_dxf(marks, out / "marks.dxf"))]
-        files.append(str(write_striations_csv(marks, out / "striations.csv")))
-        if args.photo is not None:
+        image = georef = None
+        if args.photo is not None:  # read before anything is written
             from yawkit.io.georef import read_world_file
             from yawkit.io.images import read_image
-            from yawkit.io.overlay import overlay_png
 
             georef = read_world_file(args.world)
             image = read_image(args.photo, grey=False)
-            files.append(str(overlay_png(marks, image, georef, out / "overlay.png")))
-    except (ValueError, OSError) as exc:
-        raise UsageError(str(exc)) from None
+        marks = deposit_marks(track, tread, p_percent=args.p_percent, mu=args.mu)
+        files = [write_markset_dxf(marks, out / "marks.dxf")]
+        files.append(write_striations_csv(marks, out / "striations.csv"))
+        if image is not None:
+            from yawkit.io.overlay import overlay_png
+
+            files.append(overlay_png(marks, image, georef, out / "overlay.png"))
+    files = [str(final / Path(f).relative_to(out)) for f in files]
     summary = marks.summary()
     result = {
         "p_percent": args.p_percent,
@@ -397,19 +444,25 @@ def _add_simulate(sub) -> None:
     )
     p.add_argument("case", help="case TOML file with [vehicle], [tire], [maneuver], [road]")
     p.add_argument("--out", required=True, help="output folder")
+    _add_overwrite(p)
     p.add_argument("--model", choices=("full", "fast"), default="full", help="model (full)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_simulate)
 
 
 def _run_simulate(args) -> None:
+    from yawkit.io.output import Outputs, case_inputs
     from yawkit.vehicle.simulate import run_case
 
-    try:
-        run = run_case(args.case, args.model, progress=not args.json)
-        body_csv, wheels_csv = run.to_csv(args.out)
-    except (ValueError, OSError, RuntimeError) as exc:
-        raise UsageError(str(exc)) from None
+    final = Path(args.out) if args.out else None
+    with (
+        Outputs(case_inputs(args.case), args.overwrite) as outs,
+        _Progress("simulate", not args.json) as bar,
+    ):
+        out = outs.folder(args.out, "--out")
+        run = run_case(args.case, args.model, progress=bar)
+        body_csv, wheels_csv = run.to_csv(out)
+    body_csv, wheels_csv = final / body_csv.name, final / wheels_csv.name
     s = run.summary()
     out = {
         "model": s["model"],
@@ -525,6 +578,11 @@ def _add_measure(sub) -> None:
         default="auto",
         help="branch of eq. (11) (auto: the valid one; braking where both are)",
     )
+    p.add_argument(
+        "--reverse",
+        action="store_true",
+        help="the centreline's points run against the direction of travel: reverse them",
+    )
     p.add_argument("--step", type=_finite("--step"), default=0.1, help="station step [m] (0.1)")
     p.add_argument("--out", required=True, help="result CSV, one row per station")
     p.add_argument("--plot", help="write a diagnostic figure (PNG/PDF/SVG)")
@@ -532,31 +590,19 @@ def _add_measure(sub) -> None:
     p.set_defaults(func=_run_measure)
 
 
-def _measure_progress():
-    """A one-line progress counter on stderr when it is a terminal, else None."""
-    if not sys.stderr.isatty():
-        return None
-
-    def show(stage: str, frac: float) -> None:
-        print(f"\ryawkit measure: {stage:12s} {100 * frac:3.0f} %", end="", file=sys.stderr)
-        if stage == "done":
-            print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
-
-    return show
-
-
 def _run_measure(args) -> None:
-    from pathlib import Path
-
     from yawkit.imaging.measure import measure
     from yawkit.io.georef import read_scale_points, read_world_file
+    from yawkit.io.output import Outputs
 
     if args.step <= 0:
         raise UsageError(f"--step must be positive, got {args.step}")
     if args.tread_pitch is not None and args.tread_pitch <= 0:
         raise UsageError(f"--tread-pitch must be positive, got {args.tread_pitch}")
-    progress = _measure_progress()
-    try:
+    inputs = [args.image, args.world, args.scale_points, args.centerline]
+    with Outputs(inputs) as outs, _Progress("measure", not args.json) as bar:
+        out_tmp = outs.file(args.out, "--out")
+        plot_tmp = outs.file(args.plot, "--plot") if args.plot is not None else None
         if args.world is not None:
             geo = read_world_file(args.world)
         else:
@@ -571,22 +617,25 @@ def _run_measure(args) -> None:
             branch=args.branch,
             step=args.step,
             pixels=args.pixels,
-            progress=progress,
+            reverse=args.reverse,
+            progress=bar,
         )
-    except ValueError as exc:
-        if progress is not None:
-            print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
-        raise UsageError(str(exc)) from None
-    tb = res.table
-    try:
-        tb.to_csv(args.out, index=False)
-    except OSError as exc:
-        raise UsageError(f"{args.out}: cannot write the result ({exc})") from None
-    if args.plot:
+        tb = res.table
+        if not (tb["reason"] == "").any():
+            counts = tb["reason"].value_counts()
+            raise UsageError(
+                f"{args.image}: no striations measurable along the mark (too faint?): "
+                f"{counts.index[0]} at {counts.iloc[0]} of {len(tb)} stations; nothing written"
+            )
         try:
-            res.plot(args.plot)
-        except (OSError, ValueError) as exc:
-            raise UsageError(f"{args.plot}: cannot write the figure ({exc})") from None
+            tb.to_csv(out_tmp, index=False)
+        except OSError as exc:
+            raise UsageError(f"{args.out}: cannot write the result ({exc})") from None
+        if plot_tmp is not None:
+            try:
+                res.plot(plot_tmp)
+            except (OSError, ValueError) as exc:
+                raise UsageError(f"{args.plot}: cannot write the figure ({exc})") from None
     m = tb[tb["reason"] == ""]
     fit = res.centerline
     kappa = float(np.mean(fit.curve.curvature(np.linspace(0, fit.curve.length, 200))))
@@ -601,6 +650,7 @@ def _run_measure(args) -> None:
         "mean_radius": 1.0 / abs(kappa) if kappa else math.inf,
         "turn": res.turn,
         "turn_inferred": res.turn_inferred,
+        "reversed": bool(args.reverse),
         "theta_deg_median": float(m["theta_deg"].median()) if len(m) else math.nan,
         "S_median": float(m["S_m"].median()) if len(m) else math.nan,
         "theta_sd_deg_median": float(m["theta_sd_deg"].median()) if len(m) else math.nan,
@@ -634,11 +684,6 @@ def _run_measure(args) -> None:
             )
     lines.append(f"wrote          {args.out}" + (f", {args.plot}" if args.plot else ""))
     _emit(out, args.json, lines)
-    if len(m) == 0:
-        raise UsageError(
-            f"{args.image}: no striations measurable along the mark (too faint?); "
-            f"{args.out} holds the stations with their reasons"
-        )
 
 
 # ---------------------------------------------------------------------------
@@ -659,6 +704,7 @@ def _add_report(sub) -> None:
     )
     p.add_argument("case", help="case TOML file")
     p.add_argument("--out", required=True, help="output folder (created if missing)")
+    _add_overwrite(p)
     p.add_argument("--json", action="store_true", help="print the files written as JSON")
     p.set_defaults(func=_run_report)
 
@@ -670,29 +716,25 @@ def _add_demo(sub) -> None:
         description="Run the bundled passat_step_steer sample case end to end.",
     )
     p.add_argument("--out", default="yawkit-demo", help="output folder (./yawkit-demo)")
+    _add_overwrite(p)
     p.add_argument("--json", action="store_true", help="print the files written as JSON")
     p.set_defaults(func=_run_demo, case=None)
 
 
 def _run_report(args) -> None:
-    import time
-    from pathlib import Path
-
     from yawkit.case import CaseAnalysis
+    from yawkit.io.output import Outputs, case_inputs
     from yawkit.report.case_report import write_case_report
 
-    start = time.perf_counter()
-
-    def say(msg: str) -> None:
-        print(f"[{time.perf_counter() - start:5.1f} s] {msg}", file=sys.stderr, flush=True)
-
-    try:
-        case = CaseAnalysis(args.case, progress=say)
-        say(f"case {case.file.meta.get('id', Path(args.case).stem)}: {len(case.file.marks)} marks")
-        files = write_case_report(case, args.out)
-    except (ValueError, OSError) as exc:
-        raise UsageError(str(exc)) from None
-    say("done")
+    final = Path(args.out) if args.out else None
+    with (
+        Outputs(case_inputs(args.case), args.overwrite) as outs,
+        _Progress(args.command, not args.json) as bar,
+    ):
+        out = outs.folder(args.out, "--out")
+        case = CaseAnalysis(args.case, progress=bar.message)
+        files = write_case_report(case, out)
+    files = {k: final / Path(v).relative_to(out) for k, v in files.items()}
     if args.json:
         print(json.dumps({k: str(v) for k, v in files.items()}, indent=2))
     else:
@@ -729,15 +771,42 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    """A message as one printable line (a file name may hold undecodable bytes)."""
+    line = " ".join(str(text).split())
+    return line.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def _run(args) -> None:
+    """Run a command, turning every input problem into a UsageError."""
+    try:
+        args.func(args)
+    except UsageError:
+        raise
+    except MemoryError:
+        raise UsageError(
+            "not enough memory for this input (an image, a station step or a time step "
+            "far too fine?); nothing written"
+        ) from None
+    except (ValueError, OSError, RuntimeError) as exc:
+        raise UsageError(str(exc)) from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``yawkit`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
-    try:
-        args.func(args)
-    except UsageError as exc:
-        print(f"yawkit {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
+        try:
+            _run(args)
+            code = 0
+        except UsageError as exc:
+            print(f"yawkit {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+            code = 2
+    for w in caught if code == 0 else ():  # a refusal stays one line
+        if issubclass(w.category, UserWarning):
+            print(f"yawkit {args.command}: warning: {_one_line(w.message)}", file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":

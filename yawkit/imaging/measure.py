@@ -23,6 +23,7 @@ north-up image (rows running south, det < 0) needs no special case.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,7 +40,17 @@ from yawkit.io.georef import Georef, read_world_file
 if TYPE_CHECKING:  # matplotlib only for the annotation
     from matplotlib.figure import Figure
 
-__all__ = ["REASONS", "MarkNotFoundError", "MeasureResult", "measure"]
+__all__ = ["MAX_STATIONS", "REASONS", "MarkNotFoundError", "MeasureResult", "measure"]
+
+#: Most stations along one mark: bounds the work of a tiny ``step`` (1e5
+#: stations is a 10 km mark at 0.1 m, or 100 m at 1 mm).
+MAX_STATIONS = 100_000
+#: Median theta above which the click order or the turn is suspect [deg]: the
+#: wrong travel direction or the wrong outside side reads 180 deg - theta.
+THETA_SUSPECT_DEG = 95.0
+#: Last-third over first-third curvature below which a mark "opens out" along
+#: the clicks (a yaw mark tightens along the direction of travel).
+OPENING_SUSPECT = 0.9
 
 TABLE_COLUMNS = (
     "s_m",
@@ -157,7 +168,52 @@ def _load_centerline(centerline, georef: Georef, pixels: bool) -> tuple[np.ndarr
     seg = np.hypot(*np.diff(pts, axis=0).T)
     if np.sum(seg) <= 0:
         raise ValueError(f"{name}: the points coincide")
-    return pts, name
+    return check_click_order(pts, name), name
+
+
+def check_click_order(pts: np.ndarray, name: str = "centerline") -> np.ndarray:
+    """Refuse clicks that are out of order or double back along the mark.
+
+    A yaw mark bends gently between two clicks, so consecutive click segments
+    turn by far less than 90 deg; a turn of more than 90 deg between them means
+    a click out of order or a path that doubles back. Repeated clicks (a
+    double click) are dropped.
+
+    Parameters
+    ----------
+    pts : (N, 2) ndarray
+        Clicked points in travel order [m].
+    name : str
+        The input, for the message.
+
+    Returns
+    -------
+    (M, 2) ndarray
+        The points without consecutive repeats.
+
+    Raises
+    ------
+    ValueError
+        Naming the input and the (1-based) point where the path reverses.
+    """
+    keep = np.concatenate([[True], np.hypot(*np.diff(pts, axis=0).T) > 0])
+    idx = np.flatnonzero(keep)
+    p = pts[keep]
+    d = np.diff(p, axis=0)
+    if len(d) >= 2:
+        cos = np.einsum("ij,ij->i", d[:-1], d[1:]) / (
+            np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1)
+        )
+        bad = np.flatnonzero(cos < 0.0)
+        if bad.size:
+            k = int(bad[0]) + 1  # the vertex where the path turns back
+            turn = np.degrees(np.arccos(np.clip(cos[bad[0]], -1.0, 1.0)))
+            raise ValueError(
+                f"{name}: point {idx[k] + 1} doubles back (the path turns by {turn:.0f} deg "
+                f"between points {idx[k - 1] + 1} and {idx[k + 1] + 1}); the clicks must "
+                "follow the mark in order"
+            )
+    return p
 
 
 def _check_inside(pts_world, georef, shape, name, image_name):
@@ -213,6 +269,7 @@ def measure(
     theta_window: float | None = None,
     pitch_window: float | None = None,
     min_spacing_px: float = 5.0,
+    reverse: bool = False,
     progress: Callable[[str, float], None] | None = None,
 ) -> MeasureResult:
     """Measure striation angle theta and pitch S along one yaw mark.
@@ -248,12 +305,22 @@ def measure(
         :func:`~yawkit.imaging.striations.estimate_striations`).
     min_spacing_px : float
         Sampling limit on the perpendicular stripe spacing [px].
+    reverse : bool
+        The centreline's points run against the direction of travel: use them
+        in reverse order.
     progress : callable, optional
         ``progress(stage, fraction)`` for long work.
 
     Returns
     -------
     MeasureResult
+
+    Warns
+    -----
+    UserWarning
+        When ``turn`` contradicts the side the mark curves to, and when the
+        median theta exceeds 95 deg, the sign of clicks against the direction
+        of travel (or of the wrong ``turn``): either reads 180 deg - theta.
 
     Raises
     ------
@@ -278,6 +345,8 @@ def measure(
     img, img_name = _load_image(image)
     geo = _load_georef(georef)
     pts, cl_name = _load_centerline(centerline, geo, pixels)
+    if reverse:
+        pts = pts[::-1].copy()
     _check_inside(pts, geo, img.shape, cl_name, img_name)
     px = geo.pixel_size
     origin = np.round(pts[0])
@@ -290,8 +359,16 @@ def measure(
     turn_inferred = turn is None
     if turn is None:
         turn = infer_turn(fit, px)
+    else:
+        _check_turn(fit, px, turn, cl_name)
     side = -1 if turn == "left" else 1  # rows toward the outside of the curve
     L = fit.curve.length
+    if L / step + 1 > MAX_STATIONS:
+        raise ValueError(
+            f"step {step:g} m gives {L / step:.3g} stations along the {L:.2f} m mark in "
+            f"{cl_name}; at most {MAX_STATIONS} are measured: use step >= "
+            f"{L / (MAX_STATIONS - 1):.2g} m"
+        )
     band = straighten(img, geo, fit.curve, 0.0, L, 0.5 * fit.width, px, side=side)
     stations = np.arange(0.0, L + 1e-9, step)
     res = estimate_striations(
@@ -341,8 +418,66 @@ def measure(
             ],
             axis=1,
         )
+    _check_direction(table, fit, cl_name, turn, turn_inferred)
     report("done", 1.0)
     return MeasureResult(table, fit, band, res, turn, turn_inferred, geo, origin, img)
+
+
+def _check_turn(fit: CenterlineFit, pixel_size: float, turn: str, name: str) -> None:
+    """Warn when the given turn contradicts the curvature of the refined centreline."""
+    try:
+        curved = infer_turn(fit, pixel_size)
+    except ValueError:  # too straight to tell: the analyst's word stands
+        return
+    if curved != turn:
+        warnings.warn(
+            f"{name}: turn {turn!r} given, but the mark clearly curves {curved}; theta is "
+            f"measured toward the {'right' if turn == 'left' else 'left'} of travel, so it "
+            f"reads 180 deg - theta if that is the inside: check the turn",
+            UserWarning,
+            stacklevel=3,
+        )
+
+
+def _opening(fit: CenterlineFit) -> float:
+    """Mean |curvature| of the last third of the mark over that of the first third.
+
+    From the heading change over each third (robust to local wiggles).
+    """
+    L = fit.curve.length
+    h = np.unwrap(fit.curve.heading(np.array([0.0, L / 3, 2 * L / 3, L])))
+    first, last = abs(h[1] - h[0]), abs(h[3] - h[2])
+    return last / first if first > 0 else np.inf
+
+
+def _check_direction(
+    table: pd.DataFrame, fit: CenterlineFit, name: str, turn: str, turn_inferred: bool
+) -> None:
+    """Warn when theta and the curvature say the clicks run against the direction of travel.
+
+    Two cues must agree. Clicked backwards, a mark reads 180 deg - theta, so
+    a braked or free-rolling wheel (theta < 90 deg - alpha) reads above 90 deg;
+    and a vehicle in a yaw slows down, so its marks tighten along the
+    direction of travel (the critical-speed curve, eq. 1: r = v^2/(mu g))
+    and, clicked backwards, open out. A hard-driven wheel alone also reads
+    theta > 90 deg; with a tightening mark it is left alone.
+    """
+    th = table["theta_deg"].to_numpy(float)
+    th = th[np.isfinite(th)]
+    if th.size == 0:
+        return
+    med = float(np.median(th))
+    opening = _opening(fit)
+    if med > THETA_SUSPECT_DEG and opening < OPENING_SUSPECT:
+        side = "" if turn_inferred else f" or turn {turn!r} is wrong"
+        warnings.warn(
+            f"{name}: median theta is {med:.0f} deg (above 90 deg) and the mark opens out "
+            f"along the clicks (curvature x{opening:.2f} from the first to the last third): "
+            f"the clicks probably run against the direction of travel{side}; if so, "
+            "reverse them (--reverse, or reverse = true for the mark)",
+            UserWarning,
+            stacklevel=3,
+        )
 
 
 def slips_table(

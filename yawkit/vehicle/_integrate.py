@@ -12,7 +12,6 @@ the input tables (``tcrit``) rather than across them.
 
 from __future__ import annotations
 
-import sys
 import time
 import warnings
 
@@ -49,7 +48,7 @@ def integrate(
     at_rest=None,
     rtol: float = 1e-4,
     atol=1e-6,
-    progress: bool = False,
+    progress=None,
     label: str = "simulate",
     max_steps: int = 500000,
     tcrit=None,
@@ -75,8 +74,9 @@ def integrate(
         ``at_rest(t (m,), Y (m, n)) -> (m,) bool``; None runs to t_end.
     rtol, atol : float or ndarray
         Tolerances of LSODA.
-    progress : bool
-        Show the simulated time on stderr.
+    progress : callable or None
+        ``progress(stage, fraction)``, called with ``label`` and t / t_end
+        every 0.5 s of simulated time (the domain never prints).
     max_steps : int
         Step limit.
     f_single : callable or None
@@ -97,15 +97,15 @@ def integrate(
     """
     n = len(y0)
     shown = [0.0]
+    f = f_single if f_single is not None else (lambda t, y: f_batch(t, y[None, :])[0])
+    if progress is not None:
+        rhs = f
 
-    def f(t, y):
-        if progress and t >= shown[0] + 0.5:
-            shown[0] = t
-            print(f"\r{label}: t = {t:6.2f} s", end="", file=sys.stderr, flush=True)
-        return f_batch(t, y[None, :])[0]
-
-    if f_single is not None and not progress:
-        f = f_single
+        def f(t, y):
+            if t >= shown[0] + 0.5:
+                shown[0] = t
+                progress(label, min(t / t_end, 1.0))
+            return rhs(t, y)
 
     jac = batched_jacobian(f_batch, n)
     n_out = int(np.floor(t_end / dt_out + 1e-9)) + 1
@@ -130,8 +130,8 @@ def integrate(
             tcrit=tcrit,
         )
     wall = time.perf_counter() - wall0
-    if progress:
-        print(file=sys.stderr)
+    if progress is not None:
+        progress(label, 1.0)
     if info["message"] != "Integration successful." or not np.all(np.isfinite(sol)):
         bad = np.flatnonzero(~np.all(np.isfinite(sol), axis=1))
         t_bad = tt[bad[0]] if len(bad) else tt[-1]

@@ -103,7 +103,7 @@ def simulate(
     rtol: float = RTOL,
     stop_at_rest: bool = True,
     y0: np.ndarray | None = None,
-    progress: bool = False,
+    progress=None,
 ) -> SimResult:
     """Simulate a maneuver and return the body motion and the WheelTrack.
 
@@ -125,8 +125,8 @@ def simulate(
         < 0.05 m/s and yaw rate < 0.02 rad/s).
     y0 : ndarray, optional
         Initial state of the model instead of its default.
-    progress : bool
-        Show the simulated time on stderr.
+    progress : callable, optional
+        ``progress(stage, fraction)`` as the simulated time advances.
 
     Returns
     -------
@@ -292,7 +292,7 @@ def load_case(path) -> Case:
     return Case(vehicle, tire, man, dt_out, path)
 
 
-def run_case(path, model: str = "full", progress: bool = False) -> SimResult:
+def run_case(path, model: str = "full", progress=None) -> SimResult:
     """Load a case file and simulate it."""
     case = load_case(path)
     return simulate(case.vehicle, case.tire, case.maneuver, model, case.dt_out, progress=progress)

@@ -1,0 +1,256 @@
+"""Safe output for every command that writes: nothing of the analyst's is lost.
+
+Every CLI command writes through one :class:`Outputs` transaction:
+
+* an output may not be one of the inputs (same path or same file);
+* an output folder that exists and holds files yawkit did not make (it has
+  no :data:`MARKER` file) is refused unless ``overwrite=True``;
+* no output is written through a symbolic link: a symlinked ``--out``, a
+  symlinked sub-folder or file inside it, or a symlinked output file is
+  refused, so nothing lands outside ``--out``;
+* everything is first written under a temporary name in the same folder and
+  renamed into place only when the whole command has succeeded, so a failed
+  run (a disk-full error, a corrupt photo) leaves nothing that looks finished;
+* an empty path (``--out ''``) is refused.
+
+Every refusal is an :class:`OutputError` (a ValueError) with a one-line
+message that names the flag and the path.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+
+#: Name of the file that marks a folder as written by yawkit.
+MARKER = ".yawkit-output"
+_TMP = ".yawkit-tmp-"
+
+
+class OutputError(ValueError):
+    """An output that would overwrite an input, leave the output folder or lose data."""
+
+
+def _same(a: Path, b: Path) -> bool:
+    """True when ``a`` and ``b`` name the same file (by path or by inode)."""
+    try:
+        if os.path.abspath(a) == os.path.abspath(b):
+            return True
+        if a.resolve() == b.resolve():
+            return True
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def _existing_ancestor(path: Path) -> Path:
+    p = path.absolute().parent
+    while not p.exists():
+        p = p.parent
+    return p
+
+
+def _no_symlink_between(root: Path, target: Path, flag: str) -> None:
+    """Refuse a symlink in any component of ``target`` below ``root`` (or ``target`` itself)."""
+    rel = target.relative_to(root)
+    p = root
+    for part in rel.parts:
+        p = p / part
+        if p.is_symlink():
+            raise OutputError(f"{flag} {p}: is a symbolic link; yawkit does not write through it")
+
+
+def _check_path_text(path, flag: str) -> Path:
+    if path is None or str(path).strip() == "":
+        raise OutputError(f"{flag}: an empty path is not an output; give a file or folder name")
+    return Path(path)
+
+
+class Outputs:
+    """One command's outputs, committed together when the command succeeds.
+
+    Parameters
+    ----------
+    inputs : iterable of str or Path
+        Every input file of the command (None entries are skipped). No output
+        may be one of them.
+    overwrite : bool
+        Allow writing into an existing non-empty folder that yawkit did not make.
+
+    Examples
+    --------
+    >>> with Outputs([csv_in], overwrite=False) as outs:      # doctest: +SKIP
+    ...     tmp = outs.file("result.csv", "--out")
+    ...     table.to_csv(tmp)
+    """
+
+    def __init__(self, inputs: Iterable = (), overwrite: bool = False):
+        self.inputs = [Path(p) for p in inputs if p is not None and str(p) != ""]
+        self.overwrite = overwrite
+        self._files: list[tuple[Path, Path, str]] = []  # (temporary, final, flag)
+        self._folders: list[tuple[Path, Path, str]] = []  # (staging, final, flag)
+        self._targets: list[Path] = []
+
+    # -- checks ------------------------------------------------------------
+    def _check_target(self, path: Path, flag: str) -> None:
+        for src in self.inputs:
+            if _same(path, src):
+                raise OutputError(f"{flag} {path}: is an input of this command; choose another")
+        for other in self._targets:
+            if _same(path, other):
+                raise OutputError(f"{flag} {path}: is already an output of this command")
+        self._targets.append(path)
+
+    # -- registration ------------------------------------------------------
+    def file(self, path, flag: str = "--out") -> Path:
+        """Register an output file; return the temporary path to write it to.
+
+        The temporary file sits in the target's folder and keeps its suffix
+        (so a figure writer still picks the format from it).
+        """
+        path = _check_path_text(path, flag)
+        if path.is_symlink():
+            raise OutputError(
+                f"{flag} {path}: is a symbolic link; yawkit does not write through links"
+            )
+        if path.is_dir():
+            raise OutputError(f"{flag} {path}: is a folder; give a file name")
+        self._check_target(path, flag)
+        parent = path.absolute().parent
+        if not parent.is_dir():
+            raise OutputError(f"{flag} {path}: the folder {parent} does not exist")
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}{_TMP}", suffix=path.suffix, dir=parent)
+        os.close(fd)
+        self._files.append((Path(tmp), path, flag))
+        return Path(tmp)
+
+    def folder(self, path, flag: str = "--out") -> Path:
+        """Register an output folder; return an empty staging folder to write into.
+
+        Raises
+        ------
+        OutputError
+            If ``path`` is empty, a file, a symbolic link, an input, or an
+            existing non-empty folder yawkit did not make (without ``overwrite``).
+        """
+        path = _check_path_text(path, flag)
+        if path.is_symlink():
+            raise OutputError(
+                f"{flag} {path}: is a symbolic link; yawkit does not write through links"
+            )
+        if path.exists() and not path.is_dir():
+            raise OutputError(f"{flag} {path}: exists and is not a folder")
+        self._check_target(path, flag)
+        if path.is_dir() and not self.overwrite:
+            theirs = [p.name for p in path.iterdir() if p.name != MARKER]
+            if theirs and not (path / MARKER).is_file():
+                raise OutputError(
+                    f"{flag} {path}: folder is not empty and was not made by yawkit "
+                    f"(holds {theirs[0]!r}{' ...' if len(theirs) > 1 else ''}); "
+                    "choose a new folder or give --overwrite"
+                )
+        staging = Path(tempfile.mkdtemp(prefix=f".{path.name or 'out'}{_TMP}",
+                                        dir=_existing_ancestor(path)))  # fmt: skip
+        self._folders.append((staging, path, flag))
+        return staging
+
+    # -- commit / abort ----------------------------------------------------
+    def _check_folder_commit(self, staging: Path, final: Path, flag: str) -> None:
+        """Before anything moves: no symlink and no input among the targets."""
+        if final.is_symlink() or not final.is_dir():
+            raise OutputError(f"{flag} {final}: changed while yawkit ran; nothing written")
+        for src in staging.rglob("*"):
+            dest = final / src.relative_to(staging)
+            _no_symlink_between(final, dest, flag)
+            if dest.exists() and src.is_dir() != dest.is_dir():
+                raise OutputError(f"{flag} {dest}: exists as another kind of entry; not written")
+            if any(_same(dest, i) for i in self.inputs):
+                raise OutputError(
+                    f"{flag} {dest}: is an input of this command; choose another folder"
+                )
+
+    def commit(self) -> None:
+        """Rename every output into place (the command succeeded)."""
+        note = "written by yawkit; delete this file to protect the folder from being rewritten\n"
+        for staging, final, flag in self._folders:
+            (staging / MARKER).write_text(note)
+            if final.exists() or final.is_symlink():
+                self._check_folder_commit(staging, final, flag)
+        for staging, final, _flag in self._folders:
+            if not final.exists():
+                final.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(staging, final)
+                continue
+            for src in sorted(staging.rglob("*")):
+                dest = final / src.relative_to(staging)
+                if src.is_dir():
+                    dest.mkdir(exist_ok=True)
+                else:
+                    os.replace(src, dest)
+            shutil.rmtree(staging, ignore_errors=True)
+        for tmp, final, _flag in self._files:
+            os.replace(tmp, final)
+        self._files.clear()
+        self._folders.clear()
+
+    def abort(self) -> None:
+        """Remove every temporary file and folder (the command failed)."""
+        for tmp, _final, _flag in self._files:
+            tmp.unlink(missing_ok=True)
+        for staging, _final, _flag in self._folders:
+            shutil.rmtree(staging, ignore_errors=True)
+        self._files.clear()
+        self._folders.clear()
+
+    def __enter__(self) -> Outputs:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            try:
+                self.commit()
+            except BaseException:
+                self.abort()
+                raise
+        else:
+            self.abort()
+
+
+def case_inputs(case_path) -> list[Path]:
+    """The case file and every file it names (relative paths from its folder).
+
+    Used to keep outputs off the inputs before the case is parsed: any string
+    value of the TOML, at any depth, that names an existing file counts. A
+    case that cannot be read gives just its own path (its parser reports why).
+    """
+    from yawkit.io.tomlio import load_toml
+
+    path = Path(case_path) if case_path else None
+    if path is None:
+        return []
+    found = [path]
+    try:
+        data = load_toml(path)
+    except (ValueError, OSError):
+        return found
+
+    def walk(v):
+        if isinstance(v, dict):
+            for x in v.values():
+                walk(x)
+        elif isinstance(v, list):
+            for x in v:
+                walk(x)
+        elif isinstance(v, str) and v.strip():
+            p = Path(v) if Path(v).is_absolute() else path.parent / v
+            try:
+                if p.is_file():
+                    found.append(p)
+            except (OSError, ValueError):
+                pass
+
+    walk(data)
+    return found
