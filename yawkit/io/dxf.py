@@ -5,14 +5,25 @@ One layer per wheel and kind, ``STRIATIONS_FR``, ``BORDER_FR``,
 plan frame {I}. Nothing is subtracted: the coordinates are those of the
 survey (UTM offsets included), so the file lands on the surveyed plan and on
 the orthophoto in any CAD program. Drawing units are metres ($INSUNITS = 6).
+
+The file is byte-reproducible: the header's dates ($TDCREATE, $TDUCREATE,
+$TDUPDATE, $TDUUPDATE) and ezdxf's "written by" stamps come from
+:func:`dxf_timestamp` (``SOURCE_DATE_EPOCH``, else the case's date, else a
+fixed date), and the GUIDs ($VERSIONGUID, $FINGERPRINTGUID) from that date
+and the drawing's layers, never from the clock or a random source.
 """
 
 from __future__ import annotations
 
+import datetime as dt
+import os
+import uuid
 from pathlib import Path
 
 import ezdxf
 import numpy as np
+from ezdxf.tools.codepage import tocodepage
+from ezdxf.tools.juliandate import juliandate
 
 from yawkit.marks.markset import MarkSet
 
@@ -20,6 +31,66 @@ from yawkit.marks.markset import MarkSet
 LAYER_PREFIX = {"striations": "STRIATIONS", "borders": "BORDER", "centreline": "CENTRELINE"}
 #: AutoCAD colour index per wheel (others: 7, white/black).
 WHEEL_COLOURS = {"FL": 1, "FR": 3, "RL": 5, "RR": 6}
+
+
+#: Date written when neither SOURCE_DATE_EPOCH nor a case date is given.
+FIXED_DATE = dt.datetime(2000, 1, 1)
+
+
+def dxf_timestamp(date=None) -> dt.datetime:
+    """The date written into a DXF header (naive UTC).
+
+    ``SOURCE_DATE_EPOCH`` (seconds since 1970, the reproducible-builds
+    convention) wins; then ``date`` (a ``datetime``, a ``date`` or an ISO
+    string such as the case's ``date = "2021-07-17"``); then
+    :data:`FIXED_DATE`.
+
+    Raises
+    ------
+    ValueError
+        If SOURCE_DATE_EPOCH or ``date`` cannot be read as a date.
+    """
+    epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
+    if epoch:
+        try:
+            return dt.datetime.fromtimestamp(int(epoch), dt.UTC).replace(tzinfo=None)
+        except (ValueError, OverflowError, OSError):
+            raise ValueError(
+                f"SOURCE_DATE_EPOCH: expected whole seconds since 1970, got {epoch!r}"
+            ) from None
+    if date is None or date == "":
+        return FIXED_DATE
+    if isinstance(date, dt.datetime):
+        return date.astimezone(dt.UTC).replace(tzinfo=None) if date.tzinfo else date
+    if isinstance(date, dt.date):
+        return dt.datetime(date.year, date.month, date.day)
+    try:
+        return dxf_timestamp(dt.datetime.fromisoformat(str(date)))
+    except ValueError:
+        raise ValueError(f"date: expected an ISO date such as 2021-07-17, got {date!r}") from None
+
+
+def _freeze_metadata(doc, when: dt.datetime) -> None:
+    """Make ``doc`` write ``when`` instead of the clock, and GUIDs derived from it."""
+    stamp = f"{ezdxf.__version__} @ {when.isoformat()}+00:00 (yawkit)"
+    layers = ",".join(sorted(layer.dxf.name for layer in doc.layers))
+    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"yawkit:{when.isoformat()}:{layers}")).upper()
+    guid += "}"
+    jd = juliandate(when)
+
+    def update_metadata():
+        meta = doc.ezdxf_metadata()
+        meta["CREATED_BY_EZDXF"] = stamp
+        meta["WRITTEN_BY_EZDXF"] = stamp
+        for var in ("$TDCREATE", "$TDUCREATE", "$TDUPDATE", "$TDUUPDATE"):
+            doc.header[var] = jd
+        doc.header["$TDINDWG"] = 0.0  # editing time
+        doc.header["$VERSIONGUID"] = guid
+        doc.header["$FINGERPRINTGUID"] = guid
+        doc.header["$HANDSEED"] = str(doc.entitydb.handles)  # next handle
+        doc.header["$DWGCODEPAGE"] = tocodepage(doc.encoding)
+
+    doc._update_metadata = update_metadata  # ezdxf calls this on every write
 
 
 def layer_name(kind: str, wheel: str) -> str:
@@ -34,6 +105,7 @@ def write_markset_dxf(
     markset: MarkSet,
     path,
     kinds: tuple[str, ...] = ("striations", "borders", "centreline"),
+    date=None,
 ) -> Path:
     """Write a MarkSet as DXF (R2010), LWPOLYLINEs in metres in {I}.
 
@@ -44,6 +116,9 @@ def write_markset_dxf(
         Output ``.dxf`` file.
     kinds : tuple of str
         Which polylines to write (see :data:`LAYER_PREFIX`).
+    date : str, date or datetime, optional
+        The case's date, written into the header unless SOURCE_DATE_EPOCH is
+        set (see :func:`dxf_timestamp`).
 
     Returns
     -------
@@ -61,6 +136,7 @@ def write_markset_dxf(
             attribs = {"layer": name}
             for line in markset.polylines(wheel, kind):
                 msp.add_lwpolyline(line.tolist(), format="xy", dxfattribs=attribs)
+    _freeze_metadata(doc, dxf_timestamp(date))
     try:
         doc.saveas(path)
     except OSError as exc:

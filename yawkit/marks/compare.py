@@ -15,6 +15,12 @@ window around each station:
   simulated mark centreline (positive toward the outside).
 
 Only geometry is done here; the statistics (RMS) follow in :func:`rms_summary`.
+
+When no simulated striation of the wheel lies within ``max_offset`` of the
+measured mark (typical of a first guess of the maneuver), the simulated
+columns are NaN with the reason ``no_simulated_mark_nearby`` and the miss
+distance (measured centreline to the nearest simulated striation) is given,
+instead of a comparison that cannot be made.
 """
 
 from __future__ import annotations
@@ -23,6 +29,14 @@ import numpy as np
 import pandas as pd
 
 TURNS = ("left", "right")
+
+#: Why a station has no simulated values, in plain words.
+REASONS = {
+    "": "",
+    "no_simulated_mark": "the simulation printed no striations for this wheel",
+    "no_simulated_mark_nearby": "the simulated mark misses the measured one (see miss_m)",
+    "too_few_simulated_striations": "fewer than two simulated striations in the window",
+}
 
 
 def _stations_frame(stations_xy: np.ndarray, turn: str):
@@ -131,8 +145,11 @@ def simulated_at_stations(
     Returns
     -------
     DataFrame
-        ``s_m, theta_sim_deg, S_sim_m, offset_m, n_sim`` per station; NaN
-        where the window holds fewer than two simulated striations.
+        ``s_m, theta_sim_deg, S_sim_m, offset_m, n_sim, sim_reason`` per
+        station, and ``miss_m``, the distance from the measured centreline to
+        the nearest simulated striation midpoint of the wheel [m] (the same
+        on every row; NaN when there is none). NaN values come with a key of
+        :data:`REASONS` in ``sim_reason``.
     """
     p = np.asarray(stations_xy, float)
     s, tan, n_out = _stations_frame(p, turn)
@@ -144,6 +161,8 @@ def simulated_at_stations(
             "S_sim_m": np.nan,
             "offset_m": np.nan,
             "n_sim": 0,
+            "sim_reason": "no_simulated_mark",
+            "miss_m": np.nan,
         }
     )
     if lines:
@@ -151,9 +170,13 @@ def simulated_at_stations(
         last = np.array([ln[-1] for ln in lines])
         chord = last - first
         mid = 0.5 * (first + last)
+        out["miss_m"] = _miss_distance(p, mid)
         s_mid, off = project_onto_polyline(p, s, mid)
         keep = np.isfinite(s_mid) & (np.abs(off) <= max_offset) & (np.hypot(*chord.T) > 0)
         s_mid, chord = s_mid[keep], chord[keep]
+    if lines and not keep.any():
+        out["sim_reason"] = "no_simulated_mark_nearby"
+    elif lines:
         order = np.argsort(s_mid)
         s_mid, chord = s_mid[order], chord[order]
         # tangent frame at each striation, interpolated from the stations
@@ -170,6 +193,7 @@ def simulated_at_stations(
         n = hi - lo
         out["n_sim"] = n
         ok = n >= 2
+        out["sim_reason"] = np.where(ok, "", "too_few_simulated_striations")
         # mean spacing of the striations in the window: (s_last - s_first)/(n - 1)
         span = s_mid[np.maximum(hi - 1, 0)] - s_mid[np.minimum(lo, len(s_mid) - 1)]
         out["S_sim_m"] = np.where(ok, span / np.maximum(n - 1, 1), np.nan)
@@ -192,6 +216,23 @@ def simulated_at_stations(
     return out
 
 
+def _miss_distance(polyline: np.ndarray, points: np.ndarray) -> float:
+    """Shortest distance from a polyline to a set of points [m] (segments, not vertices)."""
+    origin = polyline[0]
+    a, b = polyline[:-1] - origin, polyline[1:] - origin
+    q = np.asarray(points, float) - origin
+    d = b - a
+    L2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    # every point against every segment, in blocks to bound the memory
+    best = np.inf
+    for i in range(0, len(q), 2048):
+        rel = q[i : i + 2048, None, :] - a[None]
+        u = np.clip(np.einsum("mij,ij->mi", rel, d) / L2, 0.0, 1.0)
+        dist2 = np.sum((rel - u[..., None] * d[None]) ** 2, axis=2)
+        best = min(best, float(dist2.min()))
+    return float(np.sqrt(best))
+
+
 def rms_summary(measured: pd.DataFrame, simulated: pd.DataFrame) -> dict[str, float]:
     """RMS differences between measured and simulated marks at common stations.
 
@@ -208,7 +249,9 @@ def rms_summary(measured: pd.DataFrame, simulated: pd.DataFrame) -> dict[str, fl
     dict
         ``theta_rms_deg``, ``S_rms_m``, ``S_rms_rel`` (relative to the
         measured S), ``offset_rms_m`` and the station counts each used.
-        NaN where no station has both values.
+        NaN where no station has both values; then ``reason`` says why
+        (a key of :data:`REASONS`) and ``miss_m`` by how much the simulated
+        mark misses the measured one [m].
     """
     if len(measured) != len(simulated):
         raise ValueError("measured and simulated tables must have one row per station")
@@ -221,6 +264,13 @@ def rms_summary(measured: pd.DataFrame, simulated: pd.DataFrame) -> dict[str, fl
         v = v[np.isfinite(v)]
         return float(np.sqrt(np.mean(v * v))) if v.size else float("nan")
 
+    reason, miss = "", float("nan")
+    if "sim_reason" in simulated and len(simulated):
+        reasons = simulated["sim_reason"].to_numpy(str)
+        if not (reasons == "").any():
+            reason = str(reasons[0])
+        if "miss_m" in simulated:
+            miss = float(simulated["miss_m"].iloc[0])
     return {
         "theta_rms_deg": rms(th),
         "S_rms_m": rms(dS),
@@ -229,4 +279,6 @@ def rms_summary(measured: pd.DataFrame, simulated: pd.DataFrame) -> dict[str, fl
         "n_theta": int(np.isfinite(th).sum()),
         "n_S": int(np.isfinite(dS).sum()),
         "n_offset": int(np.isfinite(off).sum()),
+        "reason": reason,
+        "miss_m": miss,
     }

@@ -147,7 +147,8 @@ def build_case_report(case) -> ReportDoc:
             "Comparison of measured and simulated marks",
             [
                 "RMS over stations where both values exist; theta in degrees, S in metres "
-                "and relative to the measured S, the path offset in metres."
+                "and relative to the measured S, the path offset in metres.",
+                *miss_notes(rms),
             ],
             [("RMS differences per mark", rms)],
         ),
@@ -161,6 +162,26 @@ def build_case_report(case) -> ReportDoc:
     }
     repro = reproducibility_block(cf.input_files(), params)
     return ReportDoc(f"Yaw mark analysis - {meta['case id']}", meta, sections, repro)
+
+
+def miss_notes(rms: pd.DataFrame) -> list[str]:
+    """One sentence per mark that the simulation misses or does not print."""
+    notes = []
+    for r in rms.itertuples():
+        reason = getattr(r, "reason", "")
+        if reason == "no_simulated_mark_nearby":
+            notes.append(
+                f"The simulated {r.wheel} mark misses the measured one: its nearest "
+                f"striation lies {r.miss_m:.2f} m from the measured centreline (more than "
+                "0.5 m), so theta, S and the path offset cannot be compared there (NaN); "
+                "the simulated maneuver does not yet match the evidence."
+            )
+        elif reason == "no_simulated_mark":
+            notes.append(
+                f"The simulation printed no striations for the {r.wheel} wheel, so its "
+                "measured mark cannot be compared (NaN)."
+            )
+    return notes
 
 
 def sim_summary_text(sim) -> str:
@@ -202,7 +223,9 @@ def write_case_report(case, out_dir) -> dict[str, Path]:
     files = {
         "report.html": write_html(doc, out / "report.html"),
         "report.pdf": write_pdf(doc, out / "report.pdf"),
-        "marks.dxf": write_markset_dxf(case.markset(), out / "marks.dxf"),
+        "marks.dxf": write_markset_dxf(
+            case.markset(), out / "marks.dxf", date=case.file.meta.get("date")
+        ),
     }
     files["measurements.csv"] = out / "measurements.csv"
     measurements.to_csv(files["measurements.csv"], index=False)
