@@ -223,7 +223,7 @@ def test_cli_simulate(tmp_path, capsys):
 def test_cli_simulate_bad_case(tmp_path, capsys):
     bad = tmp_path / "case.toml"
     bad.write_text('[vehicle]\nfile = "nope.toml"\n[tire]\nfile = "t.toml"\n[maneuver]\n')
-    assert main(["simulate", str(bad), "--out", str(tmp_path)]) == 2
+    assert main(["simulate", str(bad), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "nope.toml" in err and len(err.strip().splitlines()) == 1
 

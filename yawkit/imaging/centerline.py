@@ -363,6 +363,8 @@ def refine_centerline(
             mf = mids[idx_f]
             med3 = np.array([np.median(mf[max(i - 1, 0) : i + 2]) for i in range(len(mf))])
             found[idx_f[np.abs(mf - med3) > 0.015]] = False
+        if found.sum() == 0:  # only scattered, inconsistent border pairs: no mark
+            raise MarkNotFoundError("mark too faint to find: no consistent band with two borders")
         wmed = float(np.median(vb[found] - va[found]))
         cen = np.array(centres)
         ea = np.interp(u, cen[found], va[found])

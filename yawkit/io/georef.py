@@ -157,17 +157,16 @@ def read_scale_points(path) -> Georef:
         120.5,880.0,5.000
         1910.0,902.5,
     """
-    import pandas as pd
-
-    from yawkit.io.tables import read_csv_checked
+    from yawkit.io.tables import numeric_columns, read_csv_checked
 
     path = Path(path)
     df = read_csv_checked(path, "scale-points file")
     cols = {c.strip().lower(): c for c in df.columns}
     if not {"col", "row", "distance_m"} <= set(cols) or len(df) != 2:
         raise ValueError(f"{path}: needs columns col,row,distance_m and exactly two rows")
-    pts = df[[cols["col"], cols["row"]]].to_numpy(float)
-    dist = pd.to_numeric(df[cols["distance_m"]], errors="coerce").dropna()
+    num = numeric_columns(df[[cols["col"], cols["row"], cols["distance_m"]]], path)
+    pts = num.iloc[:, :2].to_numpy(float)
+    dist = num.iloc[:, 2].dropna()
     if not np.all(np.isfinite(pts)) or dist.empty:
         raise ValueError(f"{path}: NaN in the points or no distance_m given")
     return georef_from_scale_points(pts[0], pts[1], float(dist.iloc[0]), source=str(path))

@@ -27,6 +27,29 @@ def read_csv_checked(path, what: str = "file") -> pd.DataFrame:
         raise ValueError(f"{path}: not a readable CSV ({exc})") from None
 
 
+def numeric_columns(df: pd.DataFrame, path) -> pd.DataFrame:
+    """The columns of ``df`` as numbers; text in a cell is a ValueError naming the
+    file, the column and the data row (empty cells stay NaN for the caller).
+    """
+    num = df.apply(pd.to_numeric, errors="coerce")
+    text = (num.isna() & df.notna()).to_numpy()
+    if text.any():
+        r, c = np.argwhere(text)[0]
+        raise ValueError(
+            f"{path}: column {df.columns[c]}, data row {r + 1}: expected a number, "
+            f"got {df.iat[r, c]!r}"
+        )
+    return num
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def read_xy_csv(path, columns: tuple[str, str] = ("x", "y"), min_points: int = 2) -> np.ndarray:
     """Read an ``x,y`` point list from CSV.
 
@@ -61,16 +84,20 @@ def read_xy_csv(path, columns: tuple[str, str] = ("x", "y"), min_points: int = 2
         if all(n in lower for n in names):
             picked = df[[lower[n] for n in names]]
             break
+    expected = f"expected columns {','.join(columns)}" + (
+        " (or col,row with pixels = true)" if tuple(columns) == ("x", "y") else ""
+    )
     if picked is None:
-        # no usable header: read again without one, first two columns
+        header = [str(c).strip() for c in df.columns]
+        if not all(_is_number(c) for c in header[:2]):
+            # a header row, but not the one expected
+            raise ValueError(f"{path}: {expected}, got {','.join(header)}")
+        # no header at all: read again without one, first two columns
         df = pd.read_csv(path, header=None, skipinitialspace=True)
         if df.shape[1] < 2:
-            raise ValueError(f"{path}: needs two columns {columns[0]},{columns[1]}")
+            raise ValueError(f"{path}: needs two columns: {expected}")
         picked = df.iloc[:, :2]
-    try:
-        pts = picked.apply(pd.to_numeric, errors="raise").to_numpy(float)
-    except (ValueError, TypeError):
-        raise ValueError(f"{path}: non-numeric values in the {columns} columns") from None
+    pts = numeric_columns(picked, path).to_numpy(float)
     bad = ~np.isfinite(pts).all(axis=1)
     if bad.any():
         rows = ", ".join(str(i + 1) for i in np.flatnonzero(bad)[:5])

@@ -58,8 +58,42 @@ RTOL = 1e-4
 _OUT_CHUNK = 2000  # output samples evaluated per vectorised call
 
 
+def check_finite_params(params, what: str) -> None:
+    """Refuse a parameter set with a NaN or infinite number in any field.
+
+    The schema refuses them when a file is read; this guards the model entry
+    for parameters built in code (a NaN inertia otherwise surfaces as
+    "Eigenvalues did not converge", or as NaN states in the fast model).
+    """
+    import dataclasses
+
+    if not dataclasses.is_dataclass(params):
+        return
+    name = getattr(params, "name", "") or type(params).__name__
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        if isinstance(value, (str, bytes, dict)) or value is None:
+            continue
+        try:
+            arr = np.asarray(value, float)
+        except (TypeError, ValueError):
+            continue
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{what} {name}: {f.name} must be a finite number, got {value!r}")
+
+
 def make_model(vehicle: VehicleParams, tire, maneuver: Maneuver, model: str = "full"):
-    """The model object (:class:`FullModel` or :class:`PlanarModel`)."""
+    """The model object (:class:`FullModel` or :class:`PlanarModel`).
+
+    Raises
+    ------
+    ValueError
+        For an unknown model, or a NaN or infinite vehicle or tire parameter
+        (named in the message).
+    """
+    check_finite_params(vehicle, "vehicle")
+    for t in tire if isinstance(tire, (list, tuple)) else [tire]:
+        check_finite_params(t, "tire")
     if model == "full":
         return FullModel(vehicle, tire, maneuver)
     if model == "fast":
