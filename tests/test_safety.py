@@ -174,3 +174,46 @@ def test_no_simulated_mark_for_the_wheel():
     stations = np.column_stack([np.arange(5.0), np.zeros(5)])
     sim = simulated_at_stations(ms, "RL", stations, "right")
     assert (sim["sim_reason"] == "no_simulated_mark").all() and sim["miss_m"].isna().all()
+
+
+# ---------------------------------------------------------------------------
+# layers: the report leaves the user's matplotlib backend alone
+# ---------------------------------------------------------------------------
+
+
+def test_import_report_keeps_the_matplotlib_backend():
+    import subprocess
+    import sys
+
+    code = (
+        "import matplotlib; matplotlib.use('svg'); import yawkit.report, yawkit.cli; "
+        "import yawkit.report.case_report; print(matplotlib.get_backend())"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "svg"
+
+
+def test_pdf_pages_are_not_pyplot_figures(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from yawkit.report.document import ReportDoc, Section
+    from yawkit.report.pdf import write_pdf
+
+    before = plt.get_fignums()
+    doc = ReportDoc("t", {"case id": "x"}, [Section("s", ["a paragraph"])], {"k": "v"})
+    path = write_pdf(doc, tmp_path / "r.pdf")
+    assert path.read_bytes()[:5] == b"%PDF-"
+    assert plt.get_fignums() == before
+
+
+def test_nan_inertia_refused_at_the_model_entry():
+    import dataclasses
+
+    from yawkit import samples
+    from yawkit.vehicle.simulate import load_case, simulate
+
+    case = load_case(samples.passat_step_steer())
+    bad = dataclasses.replace(case.vehicle, Ixz=math.nan)
+    for model in ("full", "fast"):
+        with pytest.raises(ValueError, match="Ixz must be a finite number"):
+            simulate(bad, case.tire, case.maneuver, model)

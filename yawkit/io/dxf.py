@@ -25,7 +25,7 @@ import numpy as np
 from ezdxf.tools.codepage import tocodepage
 from ezdxf.tools.juliandate import juliandate
 
-from yawkit.marks.markset import MarkSet
+from yawkit.contracts.tables import MarkSet
 
 #: Layer prefix per MarkSet kind.
 LAYER_PREFIX = {"striations": "STRIATIONS", "borders": "BORDER", "centreline": "CENTRELINE"}

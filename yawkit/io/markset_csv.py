@@ -15,8 +15,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from yawkit.marks.markset import STRIATION_COLUMNS, MarkSet
-from yawkit.marks.wheeltrack import MARK_INPUT_COLUMNS, WHEELTRACK_COLUMNS, validate_wheeltrack
+from yawkit.contracts.tables import (
+    MARK_INPUT_COLUMNS,
+    STRIATION_COLUMNS,
+    WHEELTRACK_COLUMNS,
+    MarkSet,
+    validate_wheeltrack,
+)
 
 FLOAT_FORMAT = "%.6f"
 

@@ -27,8 +27,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
+from yawkit.contracts.tables import MarkSet
 from yawkit.io.georef import Georef
-from yawkit.marks.markset import MarkSet
 
 STRIATION_COLOUR = "#ff2a2a"
 BORDER_COLOUR = "#ffd400"

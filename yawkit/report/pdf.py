@@ -4,6 +4,10 @@ A4 portrait pages; a running cursor places headings, wrapped paragraphs,
 monospace tables (split across pages) and figures (rasterised at 150 dpi).
 TrueType fonts are embedded (``pdf.fonttype = 42``) so the text can be
 searched and extracted from the PDF.
+
+Pages are plain :class:`matplotlib.figure.Figure` objects on an Agg canvas,
+never pyplot figures: importing or using this module leaves the user's
+matplotlib backend (inline, widget, Qt ...) as it was.
 """
 
 from __future__ import annotations
@@ -13,11 +17,10 @@ import textwrap
 from pathlib import Path
 
 import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.image as mpimg
-import matplotlib.pyplot as plt
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.backends.backend_pdf import PdfPages
+from matplotlib.figure import Figure
 
 from yawkit.report.document import ReportDoc
 
@@ -36,7 +39,8 @@ class _Pages:
     def new_page(self):
         self.flush()
         self.n += 1
-        self.fig = plt.figure(figsize=(PAGE_W, PAGE_H))
+        self.fig = Figure(figsize=(PAGE_W, PAGE_H))
+        FigureCanvasAgg(self.fig)  # a canvas of its own: no pyplot, no backend switch
         self.fig.text(
             MARGIN / PAGE_W, 0.4 / PAGE_H, f"{self.title} - page {self.n}", fontsize=7, color="0.4"
         )
@@ -83,8 +87,7 @@ class _Pages:
     def flush(self):
         if self.fig is not None:
             self.pdf.savefig(self.fig)
-            plt.close(self.fig)
-            self.fig = None
+            self.fig = None  # not registered with pyplot: nothing to close
 
 
 def _table_lines(df) -> list[str]:
