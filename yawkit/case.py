@@ -90,7 +90,15 @@ def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict
     out = {}
     for m in cf.marks:
         progress(f"measuring the {m.wheel} mark ({m.centerline.name})")
-        out[m.wheel] = measure(img, georef, m.centerline, turn=m.turn, step=m.step, pixels=m.pixels)
+        out[m.wheel] = measure(
+            img,
+            georef,
+            m.centerline,
+            turn=m.turn,
+            step=m.step,
+            pixels=m.pixels,
+            reverse=bool(getattr(m, "reverse", False)),  # the mark's ``reverse = true``
+        )
     return out
 
 

@@ -50,7 +50,7 @@ MAX_STATIONS = 100_000
 THETA_SUSPECT_DEG = 95.0
 #: Last-third over first-third curvature below which a mark "opens out" along
 #: the clicks (a yaw mark tightens along the direction of travel).
-OPENING_SUSPECT = 0.9
+OPENING_SUSPECT = 1.0
 
 TABLE_COLUMNS = (
     "s_m",
@@ -209,9 +209,9 @@ def check_click_order(pts: np.ndarray, name: str = "centerline") -> np.ndarray:
             k = int(bad[0]) + 1  # the vertex where the path turns back
             turn = np.degrees(np.arccos(np.clip(cos[bad[0]], -1.0, 1.0)))
             raise ValueError(
-                f"{name}: point {idx[k] + 1} doubles back (the path turns by {turn:.0f} deg "
-                f"between points {idx[k - 1] + 1} and {idx[k + 1] + 1}); the clicks must "
-                "follow the mark in order"
+                f"{name}: the path doubles back at point {idx[k] + 1} (it turns by "
+                f"{turn:.0f} deg between points {idx[k - 1] + 1} and {idx[k + 1] + 1}); the "
+                "clicks must follow the mark in order"
             )
     return p
 
