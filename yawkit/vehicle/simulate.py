@@ -61,8 +61,42 @@ RTOL = 1e-4
 _OUT_CHUNK = 2000  # output samples evaluated per vectorised call
 
 
+def check_finite_params(params, what: str) -> None:
+    """Refuse a parameter set with a NaN or infinite number in any field.
+
+    The schema refuses them when a file is read; this guards the model entry
+    for parameters built in code (a NaN inertia otherwise surfaces as
+    "Eigenvalues did not converge", or as NaN states in the fast model).
+    """
+    import dataclasses
+
+    if not dataclasses.is_dataclass(params):
+        return
+    name = getattr(params, "name", "") or type(params).__name__
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        if isinstance(value, (str, bytes, dict)) or value is None:
+            continue
+        try:
+            arr = np.asarray(value, float)
+        except (TypeError, ValueError):
+            continue
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{what} {name}: {f.name} must be a finite number, got {value!r}")
+
+
 def make_model(vehicle: VehicleParams, tire, maneuver: Maneuver, model: str = "full"):
-    """The model object (:class:`FullModel` or :class:`PlanarModel`)."""
+    """The model object (:class:`FullModel` or :class:`PlanarModel`).
+
+    Raises
+    ------
+    ValueError
+        For an unknown model, or a NaN or infinite vehicle or tire parameter
+        (named in the message).
+    """
+    check_finite_params(vehicle, "vehicle")
+    for t in tire if isinstance(tire, (list, tuple)) else [tire]:
+        check_finite_params(t, "tire")
     if model == "full":
         return FullModel(vehicle, tire, maneuver)
     if model == "fast":
@@ -106,7 +140,7 @@ def simulate(
     rtol: float = RTOL,
     stop_at_rest: bool = True,
     y0: np.ndarray | None = None,
-    progress: bool = False,
+    progress=None,
 ) -> SimResult:
     """Simulate a maneuver and return the body motion and the WheelTrack.
 
@@ -128,8 +162,8 @@ def simulate(
         < 0.05 m/s and yaw rate < 0.02 rad/s).
     y0 : ndarray, optional
         Initial state of the model instead of its default.
-    progress : bool
-        Show the simulated time on stderr.
+    progress : callable, optional
+        ``progress(stage, fraction)`` as the simulated time advances.
 
     Returns
     -------
@@ -257,7 +291,7 @@ def load_case(path) -> Case:
     return case_from_source(read_case_source(path, analysis=False))
 
 
-def run_case(path, model: str = "full", progress: bool = False) -> SimResult:
+def run_case(path, model: str = "full", progress=None) -> SimResult:
     """Load a case file and simulate it."""
     case = load_case(path)
     return simulate(case.vehicle, case.tire, case.maneuver, model, case.dt_out, progress=progress)
