@@ -55,7 +55,7 @@ def test_pixel_file_read_as_world_says_so(tmp_path):
 
 def test_non_numeric_cell_names_the_row(tmp_path):
     p = write(tmp_path, "cl.csv", "x,y\n1,2\n3,abc\n5,6\n")
-    with pytest.raises(ValueError, match=r"non-numeric cells in data row\(s\) 2"):
+    with pytest.raises(ValueError, match=r"column y, data row 2: expected a number, got .abc.$"):
         read_centerline(p)
 
 

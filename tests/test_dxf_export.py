@@ -200,7 +200,7 @@ def test_case_dxf_layers_outlines_labels_extents_photo(marks, tmp_path):
     np.testing.assert_allclose(hi, pts.max(axis=0), atol=1.0)
     # the underlay: pixel (i, j) centre = insert + (i + 0.5) u + (h - j - 0.5) v = world file
     (img,) = msp.query("IMAGE")
-    assert img.image_def.dxf.filename == "img/ortho.tif"
+    assert img.image_def.dxf.filename == str(photo.resolve())
     ins, u, v = (np.array(img.dxf.get(k))[:2] for k in ("insert", "u_pixel", "v_pixel"))
     for i, j in ((0, 0), (2999, 2499), (100, 40)):
         got = ins + (i + 0.5) * u + (2500 - j - 0.5) * v

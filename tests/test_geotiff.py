@@ -16,10 +16,10 @@ import rasterio
 from affine import Affine
 from rasterio.transform import xy as rio_xy
 
+from yawkit.case_file import load_case_file
 from yawkit.cli import main
 from yawkit.imaging import synth
 from yawkit.imaging.measure import measure
-from yawkit.io.case_file import load_case_file
 from yawkit.io.georef import read_world_file
 from yawkit.io.raster import (
     georef_from_transform,
@@ -189,7 +189,13 @@ def test_case_takes_the_geotiff_georeference_and_crs(case_dir):
 def test_case_jpeg_without_world_file_is_one_plain_message(case_dir):
     p = case_dir / "case.toml"
     p.write_text(_case_text('image = "orthophoto.jpg"'))
-    with pytest.raises(ValueError, match=r"orthophoto\.jpg is a JPEG image, which carries no geo"):
+    with pytest.raises(ValueError, match="give exactly one of world") as exc:
+        load_case_file(p)
+    assert "\n" not in str(exc.value)
+    # a JPEG with a GeoTIFF's name: told by its bytes
+    shutil.copy(case_dir / "orthophoto.jpg", case_dir / "photo.tif")
+    p.write_text(_case_text('image = "photo.tif"'))
+    with pytest.raises(ValueError, match=r"photo\.tif is a JPEG image, which carries no geo"):
         load_case_file(p)
 
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from yawkit.case import load_georef
+from yawkit.case_file import load_case_file
 from yawkit.cli import main
-from yawkit.io.case_file import load_case_file
 from yawkit.io.case_init import builtin_files
 from yawkit.io.georef import Georef, read_world_file
 from yawkit.io.raster import write_geotiff

@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from yawkit.io.case_file import CaseFile, load_case_file
+from yawkit.case_file import CaseFile, load_case_file
+from yawkit.constants import KMH, WHEELS
 
 Progress = Callable[[str], None]
 
@@ -119,6 +120,7 @@ def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict
                 turn=m.turn,
                 step=m.step,
                 pixels=m.pixels,
+                reverse=bool(getattr(m, "reverse", False)),  # the mark's ``reverse = true``
                 centerline_name=str(m.centerline),
             )
     finally:
@@ -139,8 +141,7 @@ def imprint_scales(vehicle, tire) -> dict[str, float]:
 
     loads = quasi_static_loads(vehicle, 0.0, 0.0)
     return {
-        w: float(imprint_scale(fz, tire.r0, tire.c_R))
-        for w, fz in zip(("FL", "FR", "RL", "RR"), loads, strict=True)
+        w: float(imprint_scale(fz, tire.r0, tire.c_R)) for w, fz in zip(WHEELS, loads, strict=True)
     }
 
 
@@ -222,7 +223,7 @@ def simulate_case(sim_case, settings: Settings, model: str, progress: Progress =
     from yawkit.vehicle import simulate
 
     man = dataclasses.replace(sim_case.maneuver, v0=settings.v0, mu=settings.mu)
-    progress(f"simulating ({model} model, v0 = {settings.v0 * 3.6:.1f} km/h, mu = {settings.mu:g})")
+    progress(f"simulating ({model} model, v0 = {settings.v0 * KMH:.1f} km/h, mu = {settings.mu:g})")
     return simulate(sim_case.vehicle, sim_case.tire, man, model, sim_case.dt_out)
 
 
@@ -287,23 +288,22 @@ class CaseAnalysis:
     """
 
     def __init__(self, path, progress: Progress | None = None):
-        from yawkit.vehicle.simulate import load_case
-
         self.path = Path(path)
+        # read once: the case, its vehicle, tire and maneuver (yawkit.case_file)
         self.file = load_case_file(self.path)
-        self.sim_case = load_case(self.path)
+        self.sim_case = self.file  # vehicle, tire, maneuver, dt_out for the simulation
         self.progress = progress or _quiet
-        tire = self.sim_case.tire
+        tire = self.file.tire
         self.settings = Settings(
             tread_pitch=None,
             pitch_pattern=None,
             p_percent=self.file.p_percent,
             mu=self.file.mu,
-            v0=self.sim_case.maneuver.v0,
+            v0=self.file.maneuver.v0,
         )
         self.default_tread_pitch = float(np.mean(tire.pitches))
         # fixed by the vehicle and tire of the case: computed once
-        self.imprint_scales = imprint_scales(self.sim_case.vehicle, tire)
+        self.imprint_scales = imprint_scales(self.file.vehicle, tire)
         self._memo: dict[str, tuple[object, object]] = {}
 
     # -- settings --------------------------------------------------------

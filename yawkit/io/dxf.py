@@ -21,13 +21,23 @@ Layers of :func:`write_case_dxf`:
     ``FR simulated``) and the time beside each outline (``t = 1.50 s``).
 ``PHOTO``
     Optionally the orthophoto as an underlay: an IMAGE entity that
-    references the photo file (not embedded), placed by its georeference.
+    references the photo file by its absolute path (not embedded), placed by
+    its georeference.
 
 $EXTMIN/$EXTMAX hold the real extents and the drawing opens zoomed to them.
+
+The file is byte-reproducible: the header's dates ($TDCREATE, $TDUCREATE,
+$TDUPDATE, $TDUUPDATE) and ezdxf's "written by" stamps come from
+:func:`dxf_timestamp` (``SOURCE_DATE_EPOCH``, else the case's date, else a
+fixed date), and the GUIDs ($VERSIONGUID, $FINGERPRINTGUID) from that date
+and the drawing's layers, never from the clock or a random source.
 """
 
 from __future__ import annotations
 
+import datetime as dt
+import os
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,8 +46,10 @@ import ezdxf.bbox
 import ezdxf.zoom
 import numpy as np
 from ezdxf.enums import TextEntityAlignment
+from ezdxf.tools.codepage import tocodepage
+from ezdxf.tools.juliandate import juliandate
 
-from yawkit.marks.markset import MarkSet
+from yawkit.contracts.tables import MarkSet
 
 #: Layer prefix per MarkSet kind.
 LAYER_PREFIX = {"striations": "STRIATIONS", "borders": "BORDER", "centreline": "CENTRELINE"}
@@ -45,6 +57,66 @@ LAYER_PREFIX = {"striations": "STRIATIONS", "borders": "BORDER", "centreline": "
 WHEEL_COLOURS = {"FL": 1, "FR": 3, "RL": 5, "RR": 6}
 #: colour of the layers that are not per wheel
 LAYER_COLOURS = {"VEHICLE": 8, "LABELS": 7, "PHOTO": 9}
+
+
+#: Date written when neither SOURCE_DATE_EPOCH nor a case date is given.
+FIXED_DATE = dt.datetime(2000, 1, 1)
+
+
+def dxf_timestamp(date=None) -> dt.datetime:
+    """The date written into a DXF header (naive UTC).
+
+    ``SOURCE_DATE_EPOCH`` (seconds since 1970, the reproducible-builds
+    convention) wins; then ``date`` (a ``datetime``, a ``date`` or an ISO
+    string such as the case's ``date = "2021-07-17"``); then
+    :data:`FIXED_DATE`.
+
+    Raises
+    ------
+    ValueError
+        If SOURCE_DATE_EPOCH or ``date`` cannot be read as a date.
+    """
+    epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
+    if epoch:
+        try:
+            return dt.datetime.fromtimestamp(int(epoch), dt.UTC).replace(tzinfo=None)
+        except (ValueError, OverflowError, OSError):
+            raise ValueError(
+                f"SOURCE_DATE_EPOCH: expected whole seconds since 1970, got {epoch!r}"
+            ) from None
+    if date is None or date == "":
+        return FIXED_DATE
+    if isinstance(date, dt.datetime):
+        return date.astimezone(dt.UTC).replace(tzinfo=None) if date.tzinfo else date
+    if isinstance(date, dt.date):
+        return dt.datetime(date.year, date.month, date.day)
+    try:
+        return dxf_timestamp(dt.datetime.fromisoformat(str(date)))
+    except ValueError:
+        raise ValueError(f"date: expected an ISO date such as 2021-07-17, got {date!r}") from None
+
+
+def _freeze_metadata(doc, when: dt.datetime) -> None:
+    """Make ``doc`` write ``when`` instead of the clock, and GUIDs derived from it."""
+    stamp = f"{ezdxf.__version__} @ {when.isoformat()}+00:00 (yawkit)"
+    layers = ",".join(sorted(layer.dxf.name for layer in doc.layers))
+    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"yawkit:{when.isoformat()}:{layers}")).upper()
+    guid += "}"
+    jd = juliandate(when)
+
+    def update_metadata():
+        meta = doc.ezdxf_metadata()
+        meta["CREATED_BY_EZDXF"] = stamp
+        meta["WRITTEN_BY_EZDXF"] = stamp
+        for var in ("$TDCREATE", "$TDUCREATE", "$TDUPDATE", "$TDUUPDATE"):
+            doc.header[var] = jd
+        doc.header["$TDINDWG"] = 0.0  # editing time
+        doc.header["$VERSIONGUID"] = guid
+        doc.header["$FINGERPRINTGUID"] = guid
+        doc.header["$HANDSEED"] = str(doc.entitydb.handles)  # next handle
+        doc.header["$DWGCODEPAGE"] = tocodepage(doc.encoding)
+
+    doc._update_metadata = update_metadata  # ezdxf calls this on every write
 
 
 def layer_name(kind: str, wheel: str) -> str:
@@ -59,6 +131,7 @@ def write_markset_dxf(
     markset: MarkSet,
     path,
     kinds: tuple[str, ...] = ("striations", "borders", "centreline"),
+    date=None,
 ) -> Path:
     """Write a MarkSet as DXF (R2010), LWPOLYLINEs in metres in {I}.
 
@@ -69,6 +142,9 @@ def write_markset_dxf(
         Output ``.dxf`` file.
     kinds : tuple of str
         Which polylines to write (see :data:`LAYER_PREFIX`).
+    date : str, date or datetime, optional
+        The case's date, written into the header unless SOURCE_DATE_EPOCH is
+        set (see :func:`dxf_timestamp`).
 
     Returns
     -------
@@ -77,7 +153,7 @@ def write_markset_dxf(
     """
     doc = _new_doc()
     _add_markset(doc, markset, kinds)
-    return _save(doc, path)
+    return _save(doc, path, date)
 
 
 def _new_doc():
@@ -101,7 +177,7 @@ def _add_markset(doc, markset: MarkSet, kinds) -> None:
                 msp.add_lwpolyline(line.tolist(), format="xy", dxfattribs=attribs)
 
 
-def _save(doc, path) -> Path:
+def _save(doc, path, date=None) -> Path:
     path = Path(path)
     msp = doc.modelspace()
     box = ezdxf.bbox.extents(msp, fast=True)
@@ -111,6 +187,7 @@ def _save(doc, path) -> Path:
         doc.header["$LIMMIN"] = (box.extmin.x, box.extmin.y)
         doc.header["$LIMMAX"] = (box.extmax.x, box.extmax.y)
         ezdxf.zoom.extents(msp)
+    _freeze_metadata(doc, dxf_timestamp(date))
     tmp = path.with_name(path.name + ".tmp")
     try:
         doc.saveas(tmp)
@@ -173,15 +250,13 @@ def _add_text(msp, text: str, at, height: float, attribs: dict) -> None:
     )
 
 
-def _add_photo(doc, photo, georef, width: int, height: int, relative_to: Path) -> None:
-    """IMAGE entity referencing the photo, placed by its pixel-centre georeference."""
-    import os
+def _add_photo(doc, photo, georef, width: int, height: int) -> None:
+    """IMAGE entity referencing the photo, placed by its pixel-centre georeference.
 
-    photo = Path(photo).resolve()
-    try:
-        name = os.path.relpath(photo, relative_to.resolve())
-    except ValueError:  # another drive
-        name = str(photo)
+    The file is referenced by its absolute path: the DXF may be written in a
+    staging folder and moved (CAD programs also look beside the drawing).
+    """
+    name = str(Path(photo).resolve())
     image_def = doc.add_image_def(filename=name, size_in_pixel=(width, height))
     # the image's insertion point is the lower-left corner of the lower-left pixel
     corner = georef.pixel_to_world([-0.5, height - 0.5])[0]
@@ -208,6 +283,7 @@ def write_case_dxf(
     georef=None,
     photo_size: tuple[int, int] | None = None,
     text_height: float = 0.15,
+    date=None,
 ) -> Path:
     """Write the CAD plan of a case (see the module docstring for the layers).
 
@@ -232,6 +308,8 @@ def write_case_dxf(
         Photo width and height [px].
     text_height : float
         Label height [m].
+    date : str, date or datetime, optional
+        The case's date for the header (see :func:`dxf_timestamp`).
 
     Returns
     -------
@@ -244,7 +322,7 @@ def write_case_dxf(
     if photo is not None:
         if georef is None or photo_size is None:
             raise ValueError("write_case_dxf: the photo underlay needs its georef and photo_size")
-        _add_photo(doc, photo, georef, *photo_size, relative_to=path.parent)
+        _add_photo(doc, photo, georef, *photo_size)
     for wheel, res in (measured or {}).items():
         curve = res.centerline.curve
         s = np.linspace(0.0, curve.length, max(int(np.ceil(curve.length / 0.02)) + 1, 2))
@@ -272,7 +350,7 @@ def write_case_dxf(
             corners = outline.corners(x, y, yaw)
             msp.add_lwpolyline(corners[:-1].tolist(), format="xy", close=True, dxfattribs=veh)
             _add_text(msp, f"t = {t[i]:.2f} s", corners[0], text_height, labels)
-    return _save(doc, path)
+    return _save(doc, path, date)
 
 
 def read_dxf_polylines(path) -> dict[str, list[np.ndarray]]:

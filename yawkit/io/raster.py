@@ -357,3 +357,55 @@ def write_geotiff(path, image: np.ndarray, georef: Georef, crs: str | None = Non
     with rasterio.open(path, "w", **profile) as dst:
         dst.write(bands)
     return path
+
+
+def photo_crs(image, given: str | None, georef_given: bool, where: str = "") -> str | None:
+    """The CRS of a case's photo, checking that the photo has a georeference at all.
+
+    Parameters
+    ----------
+    image : str or Path
+        The photo (its format read from its bytes).
+    given : str or None
+        ``photo.crs`` of the case.
+    georef_given : bool
+        The case gives a world file or scale points.
+    where : str
+        The case file, for messages.
+
+    Returns
+    -------
+    str or None
+        ``given`` (as "EPSG:nnnn" or WKT), else a GeoTIFF's own CRS, else None.
+
+    Raises
+    ------
+    ValueError
+        An unknown CRS; a photo with no georeference of its own and none
+        given; a ``photo.crs`` that is not the GeoTIFF's own.
+    """
+    pre = f"{where}: " if where else ""
+    image = Path(image)
+    if given is not None:
+        try:
+            given = crs_string(given)
+        except Exception:  # pyproj.exceptions.CRSError
+            raise ValueError(f"{pre}photo.crs: unknown CRS {given!r}") from None
+    kind = sniff_format(image)
+    if kind != "tiff":
+        if not georef_given:
+            what = f"a {FORMAT_NAMES[kind]} image" if kind else "not a TIFF/GeoTIFF"
+            raise ValueError(
+                f"{pre}[photo]: give exactly one of world = ... or scale_points = ...: "
+                f"{image.name} is {what}, which carries no georeference of its own"
+            )
+        return given
+    with open_raster(image) as src:
+        if src.georef is None and not georef_given:
+            raise ValueError(
+                f"{pre}[photo]: give exactly one of world = ... or scale_points = ...: "
+                f"{image.name} is a TIFF without an embedded georeference"
+            )
+        if not same_crs(given, src.crs):
+            raise ValueError(f"{pre}photo.crs: {given} is not the GeoTIFF's own CRS {src.crs}")
+        return given or src.crs

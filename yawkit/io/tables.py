@@ -30,6 +30,21 @@ def read_csv_checked(path, what: str = "file") -> pd.DataFrame:
         raise ValueError(f"{path}: not a readable CSV ({exc})") from None
 
 
+def numeric_columns(df: pd.DataFrame, path) -> pd.DataFrame:
+    """The columns of ``df`` as numbers; text in a cell is a ValueError naming the
+    file, the column and the data row (empty cells stay NaN for the caller).
+    """
+    num = df.apply(pd.to_numeric, errors="coerce")
+    text = (num.isna() & df.notna()).to_numpy()
+    if text.any():
+        r, c = np.argwhere(text)[0]
+        raise ValueError(
+            f"{path}: column {df.columns[c]}, data row {r + 1}: expected a number, "
+            f"got {df.iat[r, c]!r}"
+        )
+    return num
+
+
 def csv_dialect(path) -> tuple[str, str]:
     """Separator and decimal mark of a small CSV from its first line of text.
 
@@ -117,7 +132,8 @@ def read_xy_csv(
             raise ValueError(f"{path}: expected {expected}, got {','.join(first)!r}")
         picked = raw.iloc[1:, idx]
     text = picked.apply(lambda c: c.str.strip().str.replace(dec, ".", regex=False))
-    pts = text.apply(pd.to_numeric, errors="coerce").to_numpy(float)
+    text.columns = list(columns)
+    pts = numeric_columns(text.replace("", np.nan), path).to_numpy(float)
     bad = ~np.isfinite(pts).all(axis=1)
     if bad.any():
         rows = ", ".join(str(i + 1) for i in np.flatnonzero(bad)[:5])

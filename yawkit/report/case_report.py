@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from yawkit.constants import KMH
 from yawkit.report.document import ReportDoc, Section, reproducibility_block
 from yawkit.report.figures import profiles_figure, simulation_figure, slips_figure
 
@@ -67,7 +68,7 @@ def _inputs_table(case) -> pd.DataFrame:
         ("vehicle", getattr(sim.vehicle, "name", "")),
         ("tire", f"{sim.tire.name} ({sim.tire.size})"),
         ("simulated tread pitch [mm]", f"{case.tread_pitch * 1e3:.2f}"),
-        ("initial speed [km/h]", f"{s.v0 * 3.6:.1f}"),
+        ("initial speed [km/h]", f"{s.v0 * KMH:.1f}"),
         ("road mu [-]", f"{s.mu:g} (SD {cf.mu_sd:g})"),
         ("p% of eq. (18)", f"{s.p_percent:g}"),
         ("vehicle model", cf.model),
@@ -148,7 +149,8 @@ def build_case_report(case) -> ReportDoc:
             "Comparison of measured and simulated marks",
             [
                 "RMS over stations where both values exist; theta in degrees, S in metres "
-                "and relative to the measured S, the path offset in metres."
+                "and relative to the measured S, the path offset in metres.",
+                *miss_notes(rms),
             ],
             [("RMS differences per mark", rms)],
         ),
@@ -164,11 +166,31 @@ def build_case_report(case) -> ReportDoc:
     return ReportDoc(f"Yaw mark analysis - {meta['case id']}", meta, sections, repro)
 
 
+def miss_notes(rms: pd.DataFrame) -> list[str]:
+    """One sentence per mark that the simulation misses or does not print."""
+    notes = []
+    for r in rms.itertuples():
+        reason = getattr(r, "reason", "")
+        if reason == "no_simulated_mark_nearby":
+            notes.append(
+                f"The simulated {r.wheel} mark misses the measured one: its nearest "
+                f"striation lies {r.miss_m:.2f} m from the measured centreline (more than "
+                "0.5 m), so theta, S and the path offset cannot be compared there (NaN); "
+                "the simulated maneuver does not yet match the evidence."
+            )
+        elif reason == "no_simulated_mark":
+            notes.append(
+                f"The simulation printed no striations for the {r.wheel} wheel, so its "
+                "measured mark cannot be compared (NaN)."
+            )
+    return notes
+
+
 def sim_summary_text(sim) -> str:
     """One sentence on the simulated run."""
     s = sim.summary()
     return (
-        f"{s['model']} model: initial speed {s['initial_speed'] * 3.6:.1f} km/h, yaw angle "
+        f"{s['model']} model: initial speed {s['initial_speed'] * KMH:.1f} km/h, yaw angle "
         f"at rest {np.degrees(s['final_yaw']):.0f} deg, travel {s['travel_distance']:.1f} m "
         f"in {s['duration']:.2f} s."
     )
@@ -210,10 +232,11 @@ def write_case_report(case, out_dir) -> dict[str, Path]:
             case.markset(),
             case.measurements(),
             sim.body,
-            vehicle_outline(case.sim_case.vehicle, case.sim_case.tire),
+            vehicle_outline(case.file.vehicle, case.file.tire),
             photo=case.file.image,
             georef=case.georef(),
             photo_size=(case.raster().width, case.raster().height),
+            date=case.file.meta.get("date"),
         ),
     }
     files.update({f"gis/{k}": v for k, v in write_case_gis(case, out / "gis").items()})
