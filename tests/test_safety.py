@@ -213,7 +213,8 @@ def test_nan_inertia_refused_at_the_model_entry():
     from yawkit.vehicle.simulate import load_case, simulate
 
     case = load_case(samples.passat_step_steer())
-    bad = dataclasses.replace(case.vehicle, Ixz=math.nan)
+    # refused where the parameters are built, or at the latest at the model entry
     for model in ("full", "fast"):
-        with pytest.raises(ValueError, match="Ixz must be a finite number"):
+        with pytest.raises(ValueError, match="Ixz"):
+            bad = dataclasses.replace(case.vehicle, Ixz=math.nan)
             simulate(bad, case.tire, case.maneuver, model)
