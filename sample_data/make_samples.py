@@ -58,6 +58,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
+from yawkit.case_file import load_case
 from yawkit.constants import KMH, WHEELS
 from yawkit.imaging.render_marks import Confusers, render_scene
 from yawkit.io.georef import write_world_file
@@ -65,7 +66,7 @@ from yawkit.io.tomlio import load_toml
 from yawkit.marks import deposit_marks
 from yawkit.marks.compare import project_onto_polyline, simulated_at_stations
 from yawkit.marks.tread import Tread, repeating_pitches
-from yawkit.vehicle import load_case, simulate
+from yawkit.vehicle import simulate
 
 HERE = Path(__file__).resolve().parent
 VEHICLE_SOURCE = "data/vehicles/vw_passat_b5_2003.toml"

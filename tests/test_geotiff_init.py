@@ -7,12 +7,11 @@ import numpy as np
 import pytest
 
 from yawkit.case import load_georef
-from yawkit.case_file import load_case_file
+from yawkit.case_file import load_case, load_case_file
 from yawkit.cli import main
 from yawkit.io.case_init import builtin_files
 from yawkit.io.georef import Georef, read_world_file
 from yawkit.io.raster import write_geotiff
-from yawkit.vehicle.simulate import load_case
 
 SAMPLE = Path(__file__).resolve().parents[1] / "sample_data" / "passat_step_steer"
 # 5 mm pixels, UTM 34N offsets, north up

@@ -210,7 +210,8 @@ def test_nan_inertia_refused_at_the_model_entry():
     import dataclasses
 
     from yawkit import samples
-    from yawkit.vehicle.simulate import load_case, simulate
+    from yawkit.case_file import load_case
+    from yawkit.vehicle.simulate import simulate
 
     case = load_case(samples.passat_step_steer())
     # refused where the parameters are built, or at the latest at the model entry

@@ -27,14 +27,13 @@ import pandas as pd
 import pytest
 
 from yawkit import samples
-from yawkit.case_file import WHEELS, load_case_file
+from yawkit.case_file import WHEELS, load_case, load_case_file
 from yawkit.imaging.measure import measure
 from yawkit.imaging.render_marks import Confusers, render_scene
 from yawkit.io.georef import read_world_file
 from yawkit.marks import Tread, deposit_marks, imprint_scale
 from yawkit.marks.compare import project_onto_polyline, simulated_at_stations
 from yawkit.marks.synthetic import circle_track
-from yawkit.vehicle import load_case
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ("passat_step_steer", "passat_braking_yaw")
@@ -87,7 +86,7 @@ def test_loaders_work_from_an_installed_layout(tmp_path):
         "import json, yawkit\n"
         "from yawkit import samples\n"
         "from yawkit.case_file import load_case_file\n"
-        "from yawkit.vehicle import load_case\n"
+        "from yawkit.case_file import load_case\n"
         "out = {'yawkit': yawkit.__file__, 'names': samples.list_samples(), 'files': []}\n"
         "for p in (samples.passat_step_steer(), samples.braking_yaw()):\n"
         "    cf = load_case_file(p); load_case(p)\n"

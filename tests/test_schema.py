@@ -12,11 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from yawkit.case_file import load_case_file
+from yawkit.case_file import load_case, load_case_file
 from yawkit.cli import main
 from yawkit.tire.params import load_tire
 from yawkit.vehicle.params import load_vehicle
-from yawkit.vehicle.simulate import load_case
 
 
 def _one_line(exc: pytest.ExceptionInfo, path, *needles) -> str:

@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from yawkit.case_file import load_case, read_maneuver_csv
 from yawkit.cli import main
 from yawkit.constants import G
 from yawkit.marks.wheeltrack import WHEELTRACK_COLUMNS, validate_wheeltrack
@@ -19,10 +20,8 @@ from yawkit.vehicle import (
     brake_torque,
     builtin_vehicle,
     constant_brake,
-    load_case,
     load_vehicle,
     quasi_static_loads,
-    read_maneuver_csv,
     save_vehicle,
     simulate,
     steer_angles,
@@ -194,7 +193,7 @@ def test_motion_import_straight_free_rolling(car, tire):
 # --------------------------------------------------------------- the sample case
 @pytest.mark.parametrize("model", ["fast", "full"])
 def test_sample_case_yaws_and_stops(model):
-    from yawkit.vehicle import run_case
+    from yawkit.case_file import run_case
 
     case = load_case(SAMPLE)
     assert case.maneuver.v0 == pytest.approx(53 / 3.6)

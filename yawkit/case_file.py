@@ -13,15 +13,27 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from yawkit.contracts.base import validate
 from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
-from yawkit.contracts.schema import CaseSchema
+from yawkit.contracts.schema import CaseSchema, ManeuverSchema, RoadSchema
 from yawkit.io.case_file import WHEELS, CaseSource, MarkSpec, read_case_source
+from yawkit.io.tables import read_maneuver_table
 from yawkit.tire.params import TireParams
-from yawkit.vehicle.maneuver import Maneuver
-from yawkit.vehicle.params import VehicleParams
-from yawkit.vehicle.simulate import case_from_source
+from yawkit.vehicle.maneuver import Maneuver, maneuver_tables
+from yawkit.vehicle.params import VehicleParams, vehicle_from_schema
+from yawkit.vehicle.result import SimResult
+from yawkit.vehicle.simulate import maneuver_from_schema, simulate
 
-__all__ = ["WHEELS", "CaseFile", "MarkSpec", "load_case_file"]
+__all__ = [
+    "WHEELS",
+    "Case",
+    "CaseFile",
+    "MarkSpec",
+    "load_case",
+    "load_case_file",
+    "read_maneuver_csv",
+    "run_case",
+]
 
 
 @dataclass(frozen=True)
@@ -155,3 +167,83 @@ def load_case_file(path) -> CaseFile:
         reconstruct=spec.reconstruct,
         evidence=spec.evidence,
     )
+
+
+# ---------------------------------------------------------------------------
+# Simulation cases (`yawkit simulate` reads only these sections)
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Case:
+    """A simulation case read from TOML: parameters and inputs, ready to run."""
+
+    vehicle: VehicleParams
+    tire: TireParams
+    maneuver: Maneuver
+    dt_out: float
+    path: Path
+
+
+def maneuver_from_mapping(table: dict, road: dict, base: Path, where: str) -> Maneuver:
+    """Build the :class:`Maneuver` of a case's [maneuver] and [road] tables (plain dicts).
+
+    Raises
+    ------
+    ValueError
+        One line naming ``where`` and the key (the same schema as the case file).
+    """
+    spec = validate(ManeuverSchema, table, f"{where}: [maneuver]")
+    road_spec = validate(RoadSchema, road, f"{where}: [road]")
+    columns = None
+    if spec.table is not None:
+        p = Path(spec.table)
+        columns = read_maneuver_table(p if p.is_absolute() else Path(base) / p)
+    return maneuver_from_schema(spec, road_spec, columns, Path(where).parent.name or "case")
+
+
+def case_from_source(src: CaseSource) -> Case:
+    """The simulation :class:`Case` of a case file read by :func:`read_case_source`."""
+    spec = src.schema
+    try:
+        vehicle = vehicle_from_schema(src.vehicle, str(src.vehicle_file))
+        tire = TireParams.from_schema(src.tire, str(src.tire_file))
+        columns = None
+        if src.maneuver_table is not None:
+            columns = read_maneuver_table(src.maneuver_table)
+        man = maneuver_from_schema(
+            spec.maneuver, spec.road, columns, src.path.parent.name or "case"
+        )
+    except ValueError as exc:
+        text = str(exc)
+        named = text.startswith((str(src.path), str(src.vehicle_file), str(src.tire_file)))
+        if src.maneuver_table is not None:
+            named = named or text.startswith(str(src.maneuver_table))
+        raise ValueError(text if named else f"{src.path}: {text}") from None
+    return Case(vehicle, tire, man, spec.maneuver.dt_out, src.path)
+
+
+def load_case(path) -> Case:
+    """Read a simulation case: [vehicle], [tire], [maneuver], [road] of a case file.
+
+    The file goes through the one case schema
+    (:func:`yawkit.io.case_file.read_case_source`); a ``[photo]`` and
+    ``[[marks]]`` are validated when present but their files are not needed.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the key and the problem.
+    """
+    return case_from_source(read_case_source(path, analysis=False))
+
+
+def run_case(path, model: str = "full", progress=None) -> SimResult:
+    """Load a case file and simulate it."""
+    case = load_case(path)
+    return simulate(case.vehicle, case.tire, case.maneuver, model, case.dt_out, progress=progress)
+
+
+def read_maneuver_csv(path) -> dict:
+    """Time tables of a maneuver CSV (see :func:`yawkit.vehicle.maneuver.maneuver_tables`)."""
+    return maneuver_tables(read_maneuver_table(path), str(path))

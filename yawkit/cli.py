@@ -454,9 +454,9 @@ def _add_simulate(sub) -> None:
 
 
 def _run_simulate(args) -> None:
+    from yawkit.case_file import run_case
     from yawkit.io.output import Outputs, case_inputs
     from yawkit.io.trajectory import write_trajectory_csv
-    from yawkit.vehicle.simulate import run_case
 
     final = Path(args.out) if args.out else None
     with (

@@ -141,3 +141,23 @@ def read_xy_csv(
     if len(pts) < min_points:
         raise ValueError(f"{path}: needs at least {min_points} points, got {len(pts)}")
     return pts
+
+
+def read_maneuver_table(path) -> dict:
+    """The columns of a maneuver CSV as float arrays, keyed by (stripped) header.
+
+    The columns are described in :func:`yawkit.vehicle.maneuver.maneuver_tables`,
+    which turns them into time tables.
+
+    Raises
+    ------
+    ValueError
+        Naming the file (and the column and row of a text cell).
+    """
+    path = Path(path)
+    df = read_csv_checked(path, "maneuver table")
+    df.columns = [str(c).strip() for c in df.columns]
+    if "t" not in df.columns:
+        raise ValueError(f"{path}: needs a column t [s], got {','.join(df.columns)!r}")
+    num = numeric_columns(df, path)
+    return {c: num[c].to_numpy(float) for c in num.columns}

@@ -7,7 +7,8 @@
 * :func:`wheel_tracks_from_motion` makes the WheelTrack of measured or
   imported body motion (eq. 27 of the reference paper, its Stage 1).
 * :func:`load_vehicle` / :func:`builtin_vehicle` read parameter sets;
-  :func:`load_case` / :func:`run_case` read a simulation case file.
+  a case file is read by :func:`yawkit.case_file.load_case` (orchestration:
+  the physics does no file I/O).
 """
 
 from yawkit.vehicle.maneuver import (
@@ -19,7 +20,6 @@ from yawkit.vehicle.maneuver import (
     brake_torque,
     constant_brake,
     ramp_steer,
-    read_maneuver_csv,
     step_steer,
 )
 from yawkit.vehicle.motion import wheel_tracks_from_motion
@@ -34,13 +34,12 @@ from yawkit.vehicle.params import (
     steer_angles,
 )
 from yawkit.vehicle.result import BODY_COLUMNS, SimResult, wheel_slips
-from yawkit.vehicle.simulate import Case, load_case, run_case, simulate
+from yawkit.vehicle.simulate import simulate
 
 __all__ = [
     "BODY_COLUMNS",
     "WHEELS",
     "BodyObs",
-    "Case",
     "CircleDriver",
     "Maneuver",
     "SimResult",
@@ -51,12 +50,9 @@ __all__ = [
     "builtin_vehicle",
     "builtin_vehicles",
     "constant_brake",
-    "load_case",
     "load_vehicle",
     "quasi_static_loads",
     "ramp_steer",
-    "read_maneuver_csv",
-    "run_case",
     "save_vehicle",
     "simulate",
     "steer_angles",

@@ -21,11 +21,9 @@ from __future__ import annotations
 from bisect import bisect_right
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-import pandas as pd
 
 from yawkit.vehicle.params import WHEELS
 
@@ -365,12 +363,19 @@ def constant_brake(
     return Maneuver(v0=v0, t_end=t_end, brake=brake, name="constant brake", **kwargs)
 
 
-def read_maneuver_csv(path) -> dict:
-    """Time tables from a CSV file.
+def maneuver_tables(columns: dict, source: str = "maneuver table") -> dict:
+    """Time tables for :class:`Maneuver` from the columns of a maneuver table.
 
-    Columns: ``t`` [s]; optional ``steering_wheel_deg`` (or ``steering_wheel``
-    [rad]); optional ``M_FL, M_FR, M_RL, M_RR`` (signed drive torques [N m]) and
-    ``B_FL, ...`` (brake torques [N m]). Missing torque columns are zero.
+    Parameters
+    ----------
+    columns : dict of str -> ndarray
+        ``t`` [s]; optional ``steering_wheel_deg`` (or ``steering_wheel``
+        [rad]); optional ``M_FL, M_FR, M_RL, M_RR`` (signed drive torques
+        [N m]) and ``B_FL, ...`` (brake torques [N m]). Missing torque columns
+        are zero. :func:`yawkit.io.tables.read_maneuver_table` reads them from
+        a CSV file.
+    source : str
+        Named in messages (the file, say).
 
     Returns
     -------
@@ -378,28 +383,19 @@ def read_maneuver_csv(path) -> dict:
         ``steer``, ``drive``, ``brake`` :class:`TimeTable` entries for
         :class:`Maneuver`.
     """
-    from yawkit.io.tables import read_csv_checked
-
-    path = Path(path)
-    df = read_csv_checked(path, "maneuver table")
-    df.columns = [str(c).strip() for c in df.columns]
-    if "t" not in df.columns:
-        raise ValueError(f"{path}: needs a column t [s]")
-    try:
-        num = df.apply(pd.to_numeric, errors="raise")
-    except (ValueError, TypeError):
-        raise ValueError(f"{path}: non-numeric values") from None
-    t = num["t"].to_numpy(float)
+    if "t" not in columns:
+        raise ValueError(f"{source}: needs a column t [s]")
+    t = np.asarray(columns["t"], float)
     out = {}
-    if "steering_wheel_deg" in num:
-        out["steer"] = TimeTable(t, np.radians(num["steering_wheel_deg"]), f"{path}: steer")
-    elif "steering_wheel" in num:
-        out["steer"] = TimeTable(t, num["steering_wheel"], f"{path}: steer")
+    if "steering_wheel_deg" in columns:
+        out["steer"] = TimeTable(t, np.radians(columns["steering_wheel_deg"]), f"{source}: steer")
+    elif "steering_wheel" in columns:
+        out["steer"] = TimeTable(t, columns["steering_wheel"], f"{source}: steer")
     for key, prefix in (("drive", "M_"), ("brake", "B_")):
         cols = [f"{prefix}{w}" for w in WHEELS]
-        if any(c in num for c in cols):
-            vals = np.column_stack([num[c] if c in num else np.zeros(len(t)) for c in cols])
-            out[key] = TimeTable(t, vals, f"{path}: {key}")
+        if any(c in columns for c in cols):
+            vals = np.column_stack([columns.get(c, np.zeros(len(t))) for c in cols])
+            out[key] = TimeTable(t, vals, f"{source}: {key}")
     return out
 
 

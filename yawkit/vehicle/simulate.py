@@ -37,19 +37,14 @@ and ``[[marks]]`` are validated but not needed here)::
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 
-from yawkit.contracts.base import validate
 from yawkit.contracts.schema import ManeuverSchema, RoadSchema
-from yawkit.io.case_file import CaseSource, read_case_source
 from yawkit.tire.params import TireParams
 from yawkit.vehicle._integrate import integrate
 from yawkit.vehicle.full import FullModel
-from yawkit.vehicle.maneuver import Maneuver, TimeTable, ramp_table, read_maneuver_csv
-from yawkit.vehicle.params import VehicleParams, vehicle_from_schema
+from yawkit.vehicle.maneuver import Maneuver, TimeTable, maneuver_tables, ramp_table
+from yawkit.vehicle.params import VehicleParams
 from yawkit.vehicle.planar import PlanarModel
 from yawkit.vehicle.result import SimResult, TableBuilder, time_major
 
@@ -193,24 +188,8 @@ def simulate(
     return SimResult(body, wheels, model, stats, meta)
 
 
-# ---------------------------------------------------------------------------
-# Case files
-# ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Case:
-    """A simulation case read from TOML: parameters and inputs, ready to run."""
-
-    vehicle: VehicleParams
-    tire: TireParams
-    maneuver: Maneuver
-    dt_out: float
-    path: Path
-
-
 def maneuver_from_schema(
-    spec: ManeuverSchema, road: RoadSchema, table: Path | None = None, name: str = "case"
+    spec: ManeuverSchema, road: RoadSchema, table: dict | None = None, name: str = "case"
 ) -> Maneuver:
     """Build the :class:`Maneuver` of a case's validated [maneuver] and [road] tables.
 
@@ -218,8 +197,9 @@ def maneuver_from_schema(
     ----------
     spec, road : ManeuverSchema, RoadSchema
         Validated tables (:mod:`yawkit.contracts.schema`; units and ranges there).
-    table : Path, optional
-        The resolved ``[maneuver] table`` CSV; its columns override the steer,
+    table : dict, optional
+        The columns of the ``[maneuver] table`` CSV as read by
+        :func:`yawkit.io.tables.read_maneuver_table`; they override the steer,
         brake and drive built from the keys.
     name : str
         Name of the maneuver.
@@ -227,7 +207,7 @@ def maneuver_from_schema(
     steer = ramp_table(spec.steer_start, spec.steer_ramp, np.radians(spec.steer_deg), "steer")
     brake = ramp_table(spec.brake_start, spec.brake_ramp, spec.brake, "brake")
     drive = TimeTable.constant(np.asarray(spec.drive, float), "drive")
-    tables = read_maneuver_csv(table) if table is not None else {}
+    tables = maneuver_tables(table) if table is not None else {}
     kwargs = {"steer": steer, "brake": brake, "drive": drive} | tables
     return Maneuver(
         v0=spec.v0_m_s,
@@ -239,59 +219,3 @@ def maneuver_from_schema(
         name=name,
         **kwargs,
     )
-
-
-def maneuver_from_mapping(table: dict, road: dict, base: Path, where: str) -> Maneuver:
-    """Build the :class:`Maneuver` of a case's [maneuver] and [road] tables (plain dicts).
-
-    Raises
-    ------
-    ValueError
-        One line naming ``where`` and the key (the same schema as the case file).
-    """
-    spec = validate(ManeuverSchema, table, f"{where}: [maneuver]")
-    road_spec = validate(RoadSchema, road, f"{where}: [road]")
-    csv = None
-    if spec.table is not None:
-        p = Path(spec.table)
-        csv = p if p.is_absolute() else Path(base) / p
-    return maneuver_from_schema(spec, road_spec, csv, Path(where).parent.name or "case")
-
-
-def case_from_source(src: CaseSource) -> Case:
-    """The simulation :class:`Case` of a case file read by :func:`read_case_source`."""
-    spec = src.schema
-    try:
-        vehicle = vehicle_from_schema(src.vehicle, str(src.vehicle_file))
-        tire = TireParams.from_schema(src.tire, str(src.tire_file))
-        man = maneuver_from_schema(
-            spec.maneuver, spec.road, src.maneuver_table, src.path.parent.name or "case"
-        )
-    except ValueError as exc:
-        text = str(exc)
-        named = text.startswith((str(src.path), str(src.vehicle_file), str(src.tire_file)))
-        if src.maneuver_table is not None:
-            named = named or text.startswith(str(src.maneuver_table))
-        raise ValueError(text if named else f"{src.path}: {text}") from None
-    return Case(vehicle, tire, man, spec.maneuver.dt_out, src.path)
-
-
-def load_case(path) -> Case:
-    """Read a simulation case: [vehicle], [tire], [maneuver], [road] of a case file.
-
-    The file goes through the one case schema
-    (:func:`yawkit.io.case_file.read_case_source`); a ``[photo]`` and
-    ``[[marks]]`` are validated when present but their files are not needed.
-
-    Raises
-    ------
-    ValueError
-        One line naming the file, the key and the problem.
-    """
-    return case_from_source(read_case_source(path, analysis=False))
-
-
-def run_case(path, model: str = "full", progress=None) -> SimResult:
-    """Load a case file and simulate it."""
-    case = load_case(path)
-    return simulate(case.vehicle, case.tire, case.maneuver, model, case.dt_out, progress=progress)
