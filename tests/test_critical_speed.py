@@ -86,3 +86,114 @@ def test_speed_from_polyline_20m_chord():
 def test_bad_input_raises(call):
     with pytest.raises(ValueError):
         call()
+
+
+# ---------------------------------------------------------------------------
+# The speed at the start of the marks with its 95 % interval
+# ---------------------------------------------------------------------------
+
+
+def _arc(r=30.0, length=15.0, n=151):
+    ang = np.linspace(0.0, length / r, n)
+    return np.column_stack([540_000.0 + r * np.sin(ang), 5_550_000.0 + r - r * np.cos(ang)])
+
+
+def test_interval_mu_alone_closed_form():
+    # eq. (1): v = sqrt(mu g r) => dv/v = dmu/(2 mu) when nothing else is uncertain
+    r, mu, mu_sd = 30.0, 0.8, 0.06
+    est = csf.speed_at_mark_start(_arc(r), mu, mu_sd, 10.0, method=csf.NO_METHOD_SCATTER)
+    assert est.speed == pytest.approx(math.sqrt(mu * 9.81 * r), rel=1e-5)
+    assert est.sd / est.speed == pytest.approx(mu_sd / (2 * mu), rel=1e-3)
+    assert est.lo95 == pytest.approx(est.speed * (1 - 1.959964 * mu_sd / (2 * mu)), rel=1e-4)
+
+
+def test_interval_applies_the_literature_bias_and_scatter():
+    # Amirault & MacInnis (SAE 2009-01-0103): actual / CSF = 1.041, SD 6.3 %
+    r, mu = 30.0, 0.8
+    est = csf.speed_at_mark_start(_arc(r), mu, 0.0, 10.0)
+    assert est.csf_speed == pytest.approx(math.sqrt(mu * 9.81 * r), rel=1e-5)
+    assert est.speed == pytest.approx(1.041 * math.sqrt(mu * 9.81 * r), rel=1e-5)
+    assert est.sd / est.speed == pytest.approx(0.063, rel=1e-3)
+    # with mu_sd too the terms add in quadrature
+    est2 = csf.speed_at_mark_start(_arc(r), mu, 0.08, 10.0)
+    assert est2.sd / est2.speed == pytest.approx(math.hypot(0.063, 0.05), rel=1e-3)
+
+
+def test_lateral_share_of_friction_from_theta():
+    # friction opposes the slip velocity, at theta to the path: m v^2/r = mu m g sin(theta)
+    r, mu = 30.0, 0.8
+    theta = np.full(50, np.radians(60.0))
+    est = csf.speed_at_mark_start(_arc(r), mu, 0.0, 10.0, theta, csf.NO_METHOD_SCATTER)
+    assert est.lateral_share == pytest.approx(math.sin(math.radians(60.0)))
+    assert est.speed == pytest.approx(math.sqrt(mu * 9.81 * r * math.sin(math.radians(60))))
+    # a free-rolling wheel at alpha = 5 deg: share cos(5 deg)
+    assert csf.lateral_share(np.radians([85.0, np.nan])) == pytest.approx(math.cos(0.0872665))
+    assert csf.lateral_share(np.array([np.nan])) == 1.0
+
+
+def test_chord_choice_widens_the_interval_on_a_tightening_mark():
+    # a clothoid-like mark whose radius falls from 40 m to 20 m: the chord matters
+    s = np.linspace(0.0, 20.0, 401)
+    kappa = 1.0 / 40.0 + (1.0 / 20.0 - 1.0 / 40.0) * s / 20.0
+    heading = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * np.diff(s))])
+    xy = np.column_stack(
+        [
+            np.concatenate([[0.0], np.cumsum(np.cos(heading[:-1]) * np.diff(s))]),
+            np.concatenate([[0.0], np.cumsum(np.sin(heading[:-1]) * np.diff(s))]),
+        ]
+    )
+    est = csf.speed_at_mark_start(xy, 0.8, 0.0, 10.0, method=csf.NO_METHOD_SCATTER)
+    radii = csf.chord_estimates(xy, 10.0)
+    assert len(radii) == 9
+    # every fitted radius lies between the end radii of the mark
+    assert np.all((radii > 20.0) & (radii < 40.0))
+    assert est.rel_sd["chord"] == pytest.approx(np.std(radii, ddof=1) / (2 * est.radius))
+    assert est.rel_sd["chord"] > 0.01
+
+
+def test_combination_does_not_shrink_shared_terms():
+    # four identical marks: the combined SD equals one mark's (no 1/sqrt(4))
+    one = csf.speed_at_mark_start(_arc(30.0), 0.8, 0.05, 10.0)
+    comb = csf.combine_mark_speeds([one] * 4)
+    assert comb.speed == pytest.approx(one.speed)
+    assert comb.sd == pytest.approx(one.sd, rel=1e-9)
+    assert comb.rel_sd["spread"] == 0.0
+    # marks that disagree add their spread (SD with ddof=1 about the mean)
+    other = csf.speed_at_mark_start(_arc(20.0), 0.8, 0.05, 10.0)
+    comb2 = csf.combine_mark_speeds([one, other])
+    spread = np.std([one.speed, other.speed], ddof=1) / comb2.speed
+    assert comb2.rel_sd["spread"] == pytest.approx(spread)
+    assert comb2.sd > one.sd
+    with pytest.raises(ValueError, match="no mark speeds"):
+        csf.combine_mark_speeds([])
+
+
+def test_interval_sentence_names_what_it_includes():
+    text = csf.interval_sentence(0.95, 0.05)
+    for needle in ("95 %", "mu = 0.95 +- 0.05", "circle fit", "chord", "SAE 2009-01-0103"):
+        assert needle in text
+    assert "no uncertainty of mu" in csf.interval_sentence(0.95, 0.0)
+
+
+@pytest.mark.parametrize(
+    ("name", "v0_km_h"),
+    # truth initial speeds stated in each sample's case.toml and in yawkit.samples
+    [("passat_step_steer", 54.0), ("passat_braking_yaw", 52.0)],
+)
+def test_interval_covers_the_truth_of_the_samples(name, v0_km_h):
+    from yawkit import samples
+    from yawkit.case import CaseAnalysis
+
+    case = CaseAnalysis(samples.case_file(name))
+    table = case.critical_speed().set_index("wheel")
+    truth = samples.truth(name)
+    start = truth[truth.s_m == 0.0].set_index("wheel").speed_m_s * 3.6
+    for wheel, row in table.iterrows():
+        lo, hi = row.speed_km_h_lo95, row.speed_km_h_hi95
+        assert lo < hi
+        if wheel == "all":
+            assert lo <= v0_km_h <= hi, (lo, hi)
+            assert lo <= start.min() and start.max() <= hi
+        else:
+            # each wheel's own speed at the start of its mark
+            assert lo <= start[wheel] <= hi, (wheel, lo, start[wheel], hi)

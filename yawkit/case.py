@@ -19,7 +19,6 @@ the simulation too. It holds no algorithm of its own.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -153,35 +152,64 @@ def invert_marks(
 
 
 def critical_speeds(measured: dict, cf: CaseFile, mu: float, mu_sd: float) -> pd.DataFrame:
-    """Step 3: critical-speed estimate per mark, eq. (1), from a circle fit.
+    """Step 3: the speed at the start of each mark and of the car, eq. (1), with 95 % intervals.
 
-    The circle is fitted to the measured centreline stations over
-    ``cf.csf_chord`` metres from the start of the mark (or the whole mark
-    when it is shorter).
+    Per mark :func:`yawkit.critical_speed.speed_at_mark_start`: a circle fitted
+    to the measured centreline stations over ``cf.csf_chord`` metres from the
+    start of the mark (the whole mark when shorter), the lateral share of the
+    friction from the measured theta inside the chord, and the bias and
+    scatter of Amirault & MacInnis (SAE 2009-01-0103). The last row, wheel
+    ``"all"``, combines the marks by
+    :func:`yawkit.critical_speed.combine_mark_speeds` (shared mu and method
+    terms are not shrunk).
+
+    Returns
+    -------
+    DataFrame
+        One row per mark and one ``"all"`` row: ``wheel, chord_m, radius_m,
+        radius_m_sd, csf_speed_km_h, lateral_share, speed_km_h, speed_km_h_sd,
+        speed_km_h_lo95, speed_km_h_hi95, speed_m_s, speed_m_s_sd``, the
+        relative SD of each term in % (``*_sd_pct``) and ``reason`` ("" when
+        estimated). ``DataFrame.attrs["sentence"]`` says what the interval
+        includes.
     """
-    from yawkit.critical_speed import speed_from_polyline
+    from yawkit import critical_speed as csf
 
-    rows = []
+    method = csf.AMIRAULT_MACINNIS_2009
+    rows, good = [], []
     for wheel, res in measured.items():
-        xy = res.table[["x_m", "y_m"]].to_numpy(float)
+        t = res.table
+        xy = t[["x_m", "y_m"]].to_numpy(float)
         # the polyline through the stations is a little shorter than the arc
         length = float(np.hypot(*np.diff(xy, axis=0).T).sum())
         chord = min(cf.csf_chord, length)
+        inside = t.s_m.to_numpy(float) <= chord + 1e-9
+        theta = np.radians(t.theta_deg.to_numpy(float)[inside])
         try:
-            est = speed_from_polyline(xy, mu, mu_sd, chord_length=chord)
-            rows.append({"wheel": wheel, "chord_m": chord, **est.to_dict(), "reason": ""})
+            est = csf.speed_at_mark_start(xy, mu, mu_sd, chord, theta, method)
+            fit = csf.fit_circle(csf.chord_segment(xy, chord, 0.0))
         except ValueError as exc:
-            rows.append(
-                {
-                    "wheel": wheel,
-                    "chord_m": chord,
-                    "radius_m": math.nan,
-                    "speed_m_s": math.nan,
-                    "speed_km_h": math.nan,
-                    "reason": str(exc),
-                }
-            )
-    return pd.DataFrame(rows)
+            rows.append({"wheel": wheel, "chord_m": chord, "reason": str(exc)})
+            continue
+        good.append(est)
+        rows.append(
+            {"wheel": wheel, "chord_m": chord, "radius_m_sd": fit.radius_sd, **_speed_row(est)}
+        )
+    if good:
+        rows.append({"wheel": "all", **_speed_row(csf.combine_mark_speeds(good))})
+    df = pd.DataFrame(rows)
+    if "reason" not in df:
+        df["reason"] = ""
+    df["reason"] = df["reason"].fillna("")
+    df.attrs["sentence"] = csf.interval_sentence(mu, mu_sd, method)
+    return df
+
+
+def _speed_row(est) -> dict:
+    d = est.to_dict()
+    d["speed_m_s"], d["speed_m_s_sd"] = est.speed, est.sd
+    d["reason"] = ""
+    return d
 
 
 def simulate_case(sim_case, settings: Settings, model: str, progress: Progress = _quiet):
