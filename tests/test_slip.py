@@ -209,3 +209,91 @@ def test_beauchamp_sensitivity():
     # theta falls monotonically from free rolling to lock-up
     t5 = table[table.alpha_deg.round(6) == 5].theta_deg.to_numpy()
     assert np.all(np.diff(t5) < 0)
+
+
+# ---------------------------------------------------------------------------
+# Sensitivity to T, per-station Monte Carlo and plain-words reasons
+# ---------------------------------------------------------------------------
+
+
+def _station(alpha_deg, s_x, T=0.031):
+    # the velocity triangle, independent of eq. (11): S = T/(cos(alpha)(1 - s_x)),
+    # tan(phi) = tan(alpha)/s_x, theta = phi - alpha
+    a = D(alpha_deg)
+    phi = math.atan2(math.tan(a), s_x)
+    return phi - a, T / (math.cos(a) * (1.0 - s_x))
+
+
+def test_sensitivity_to_pitch_closed_form_and_branch_flip():
+    T = 0.031
+    # light braking at alpha = 3.8 deg: a few per cent in T flips the branch (issue 11)
+    th1, S1 = _station(3.8, 0.02, T)
+    # hard braking at alpha = 20 deg, s_x = 0.5: well conditioned
+    th2, S2 = _station(20.0, 0.5, T)
+    sens = slip.sensitivity_to_pitch([th1, th2], [S1, S2], T, 0.0005)
+    assert list(sens.branch) == ["braking", "braking"]
+    assert sens.alpha_deg[0] == pytest.approx(3.8, abs=1e-9)
+    for c in (-0.03, 0.03):
+        # closed form on the braking branch, where it still fits
+        q = S2 * math.sin(th2) / (T * (1 + c))
+        expected = math.degrees(math.asin(q) - th2)
+        assert sens[f"alpha_deg[T{100 * c:+.0f}%]"][1] == pytest.approx(expected, abs=1e-9)
+    # T + 3 %: q < sin(theta1 + 0) -> braking alpha < 0 -> only the driving branch fits
+    q = S1 * math.sin(th1) / (T * 1.03)
+    assert math.asin(q) < th1
+    assert sens["branch[T+3%]"][0] == "driving"
+    assert sens["alpha_deg[T+3%]"][0] == pytest.approx(180 - math.degrees(math.asin(q) + th1))
+    assert sens.branch_flips[0] and sens.ill_conditioned[0]
+    assert not sens.branch_flips[1] and not sens.ill_conditioned[1]
+    assert sens.dalpha_max_deg[1] < slip.ILL_CONDITIONED_ALPHA_DEG
+
+
+def test_station_monte_carlo_widens_ill_conditioned_stations():
+    T, T_sd = 0.031, 0.0005
+    th1, S1 = _station(3.8, 0.02, T)
+    th2, S2 = _station(20.0, 0.5, T)
+    mc = slip.slips_mc_stations([th1, th2], [S1, S2], [0.0, 0.0], [0.0, 0.0], T, T_sd, n=20_000)
+    # well conditioned: the Monte Carlo SD equals the first-order one (closed-form derivative)
+    lin = slip.slip_uncertainty_linear(th2, S2, T, sd_T=T_sd)
+    assert mc.alpha_mc_sd_deg[1] == pytest.approx(math.degrees(float(lin["alpha"])), rel=0.05)
+    assert mc.other_branch_fraction[1] == 0.0
+    # ill conditioned: samples land on the driving branch, the interval reaches them
+    assert mc.other_branch_fraction[0] > 0.05
+    assert mc.alpha_hi95_deg[0] > 20.0
+    assert mc.alpha_mc_sd_deg[0] > 2 * math.degrees(
+        float(slip.slip_uncertainty_linear(th1, S1, T, sd_T=T_sd)["alpha"])
+    )
+
+
+def test_reason_text_says_what_happened():
+    text = slip.reason_text(
+        ["S_sin_theta_over_T", "", "", "no_measurement", "alpha_out_of_range"],
+        ["", "braking", "driving", "", ""],
+        [False, True, False, False, False],
+        q=np.array([1.031, 0.9, 0.9, np.nan, 0.5]),
+        alpha_other_deg=np.array([np.nan, 46.0, np.nan, np.nan, np.nan]),
+        ill_conditioned=[False, True, False, False, False],
+        measure_text=["", "", "", "no coherent striations", ""],
+    )
+    assert "1.031 > 1" in text[0] and "not inverted" in text[0]
+    assert "ambiguous" in text[1] and "46.0 deg" in text[1] and "ill-conditioned" in text[1]
+    assert "only one that fits" in text[2] and "driven" in text[2]
+    assert text[3] == "not measured: no coherent striations"
+    assert "neither branch" in text[4]
+    assert all(t.strip() for t in text)
+
+
+def test_slips_table_every_station_has_words():
+    from yawkit.imaging.measure import slips_table
+
+    T = 0.031
+    th, S = _station(20.0, 0.3, T)
+    theta = np.array([th, th, np.nan, D(80.0)])
+    SS = np.array([S, S, np.nan, 0.05])  # the last one: S sin(theta)/T > 1
+    t = slips_table(theta, SS, np.full(4, D(0.5)), np.full(4, 3e-4), T, 0.0005,
+                    measure_reason=np.array(["", "", "no_striations", ""]))  # fmt: skip
+    assert t.reason_text.str.len().min() > 0
+    assert t.reason_text[2].startswith("not measured: no coherent striations")
+    assert "> 1" in t.reason_text[3]
+    assert t.alpha_lo95_deg[0] < 20.0 < t.alpha_hi95_deg[0]
+    assert np.isfinite(t.dalpha_T3_deg[0]) and not t.ill_conditioned[0]

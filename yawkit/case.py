@@ -3,7 +3,8 @@
 Steps (each a plain function of its inputs, callable alone from a notebook):
 
 1. :func:`measure_marks` - theta(s), S(s) along every clicked mark (``yawkit.measure``);
-2. :func:`invert_marks` - alpha, phi, s_x, s_y per station (eqs. 9-12, ``yawkit.slip``);
+2. :func:`invert_marks` - alpha, phi, s_x, s_y per station (eqs. 9-12, ``yawkit.slip``),
+   with the reason in words and the sensitivity to T; :func:`slip_summary` per mark;
 3. :func:`critical_speeds` - eq. (1) from a circle fitted to each measured mark;
 4. :func:`simulate_case` - the vehicle on TMeasy tires (``yawkit.vehicle``);
 5. :func:`deposit_case` - the striations of Section 5 (``yawkit.marks``);
@@ -146,9 +147,45 @@ def invert_marks(
             m.tread_pitch_sd,
             "auto",
             imprint_scale,
+            t.reason.to_numpy(),
         )
         out[m.wheel] = pd.concat([t, slips], axis=1)
     return out
+
+
+def slip_summary(inverted: dict) -> pd.DataFrame:
+    """Per mark: how many stations were measured and inverted, out of how many.
+
+    Returns
+    -------
+    DataFrame
+        ``wheel, stations, measured, inverted, inverted_text`` ("n of N"),
+        ``ambiguous`` (both branches fit), ``ill_conditioned`` (T -+ 3 % flips
+        the branch or moves alpha by > 5 deg), ``braking, driving`` (stations
+        per branch) and ``main_reason`` (the commonest reason, in words, for
+        the stations not inverted).
+    """
+    rows = []
+    for wheel, t in inverted.items():
+        ok = np.isfinite(t.alpha_deg.to_numpy(float))
+        failed = t.reason_text[~ok] if "reason_text" in t else t.slip_reason[~ok]
+        # quote the reason without its station-specific numbers
+        main = failed.str.replace(r" = [0-9.]+ ", " ", regex=True).mode()
+        rows.append(
+            {
+                "wheel": wheel,
+                "stations": len(t),
+                "measured": int(np.isfinite(t.theta_deg.to_numpy(float)).sum()),
+                "inverted": int(ok.sum()),
+                "inverted_text": f"{int(ok.sum())} of {len(t)}",
+                "ambiguous": int((t.branch_ambiguous & ok).sum()),
+                "ill_conditioned": int(t.get("ill_conditioned", pd.Series(False)).sum()),
+                "braking": int((t.branch == "braking").sum()),
+                "driving": int((t.branch == "driving").sum()),
+                "main_reason": str(main.iloc[0]) if len(main) else "",
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def critical_speeds(measured: dict, cf: CaseFile, mu: float, mu_sd: float) -> pd.DataFrame:
@@ -346,6 +383,10 @@ class CaseAnalysis:
             (T,),
             lambda: invert_marks(self.measurements(), self.file, T, self.imprint_scales),
         )
+
+    def slip_summary(self) -> pd.DataFrame:
+        """Per mark: stations inverted out of the total, ambiguous, ill-conditioned, why not."""
+        return slip_summary(self.slips())
 
     def critical_speed(self) -> pd.DataFrame:
         mu = self.settings.mu

@@ -35,6 +35,7 @@ default 1.0 is the paper's eq. (11) exactly.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Literal
 
@@ -568,3 +569,269 @@ def theta_spread(alpha):
     free, _ = striations_from_slips(alpha, 0.0, 1.0)
     locked, _ = striations_from_slips(alpha, 1.0, 1.0)
     return free - locked
+
+
+# ---------------------------------------------------------------------------
+# Plain words, sensitivity to T and a Monte Carlo per station
+# ---------------------------------------------------------------------------
+
+#: A station is ill-conditioned when a change of T by +-3 % or by its SD flips
+#: the branch, leaves the domain of eq. (11), or moves alpha by more than this.
+ILL_CONDITIONED_ALPHA_DEG = 5.0
+#: The relative changes of T of the sensitivity table (besides +-1 SD).
+T_CHANGES = (-0.03, 0.03)
+
+
+def auto_branch(theta, S, T, imprint_scale: float = 1.0):
+    """Slips on the branch of eq. (11) that fits, braking where both do.
+
+    Parameters
+    ----------
+    theta, S, T : float or ndarray
+        As in :func:`slips_from_striations` (broadcast together).
+    imprint_scale : float
+        Imprint pitch / T.
+
+    Returns
+    -------
+    alpha, phi, s_x : ndarray
+        On the chosen branch [rad], [rad], [-]; NaN where neither fits.
+    branch : ndarray of str
+        ``"braking"``, ``"driving"`` or ``""`` (neither).
+    ambiguous : ndarray of bool
+        Both branches fit.
+    reason : ndarray of str
+        The braking branch's reason where neither fits, else "".
+    """
+    th, ss, tt = np.broadcast_arrays(*(np.asarray(a, float) for a in (theta, S, T)))
+    res = {b: slips_from_striations(th, ss, tt, b, imprint_scale) for b in BRANCHES}
+    ok = {b: res[b].reason == "" for b in BRANCHES}
+    drive = ~ok["braking"] & ok["driving"]
+    branch = np.where(ok["braking"], "braking", np.where(drive, "driving", ""))
+    pick = {k: np.where(drive, getattr(res["driving"], k), getattr(res["braking"], k)) for k in (
+        "alpha", "phi", "s_x")}  # fmt: skip
+    none = branch == ""
+    for k in pick:
+        pick[k] = np.where(none, np.nan, pick[k])
+    reason = np.where(none, res["braking"].reason, "")
+    return pick["alpha"], pick["phi"], pick["s_x"], branch, ok["braking"] & ok["driving"], reason
+
+
+def sensitivity_to_pitch(
+    theta, S, T: float, T_sd: float = 0.0, imprint_scale: float = 1.0, changes=T_CHANGES
+) -> pd.DataFrame:
+    """How alpha and s_x move when T changes by -+ its SD and by -+3 %.
+
+    Near free rolling (phi -> 90 deg) eq. (11) is badly conditioned: a few per
+    cent in T move alpha by degrees, and can push the station out of the
+    domain of the braking branch onto the driving one (an issue-11 example:
+    T + 4 % turned 3.8 deg of braking into 46 deg of "driving"). Each
+    station is inverted on the branch that fits (:func:`auto_branch`) with T
+    at its nominal value, at T -+ T_sd and at T (1 + c) for each change c.
+
+    Parameters
+    ----------
+    theta, S : (N,) ndarray
+        Striation angle [rad] and pitch [m] per station.
+    T, T_sd : float
+        Tread pitch and its SD [m].
+    imprint_scale : float
+        Imprint pitch / T.
+    changes : sequence of float
+        Relative changes of T [-].
+
+    Returns
+    -------
+    DataFrame
+        ``alpha_deg, s_x, branch`` at the nominal T; for each case ``tag`` in
+        ``T-sd, T+sd, T-3%, T+3%``: ``alpha_deg[tag]``, ``s_x[tag]``,
+        ``branch[tag]``; ``dalpha_max_deg`` (largest |change| of alpha, inf
+        where a case leaves the domain), ``ds_x_max``, ``branch_flips`` (a
+        case changes or loses the branch) and ``ill_conditioned``
+        (``branch_flips`` or ``dalpha_max_deg`` > :data:`ILL_CONDITIONED_ALPHA_DEG`).
+    """
+    theta = np.atleast_1d(np.asarray(theta, float))
+    S = np.atleast_1d(np.asarray(S, float))
+    a0, _, sx0, b0, _, _ = auto_branch(theta, S, T, imprint_scale)
+    out = {"alpha_deg": np.degrees(a0), "s_x": sx0, "branch": b0}
+    cases = []
+    if T_sd > 0:
+        cases += [("T-sd", T - T_sd), ("T+sd", T + T_sd)]
+    cases += [(f"T{100 * c:+.0f}%", T * (1.0 + c)) for c in changes]
+    da = np.zeros(len(theta))
+    dsx = np.zeros(len(theta))
+    flips = np.zeros(len(theta), bool)
+    for tag, Tc in cases:
+        a, _, sx, b, _, _ = auto_branch(theta, S, Tc, imprint_scale)
+        out[f"alpha_deg[{tag}]"] = np.degrees(a)
+        out[f"s_x[{tag}]"] = sx
+        out[f"branch[{tag}]"] = b
+        with np.errstate(invalid="ignore"):
+            d = np.where(np.isfinite(a), np.abs(np.degrees(a - a0)), np.inf)
+            da = np.fmax(da, d)
+            dsx = np.fmax(dsx, np.where(np.isfinite(sx), np.abs(sx - sx0), np.inf))
+        flips |= b != b0
+    valid = b0 != ""
+    out["dalpha_max_deg"] = np.where(valid, da, np.nan)
+    out["ds_x_max"] = np.where(valid, dsx, np.nan)
+    out["branch_flips"] = valid & flips
+    out["ill_conditioned"] = valid & (flips | (da > ILL_CONDITIONED_ALPHA_DEG))
+    return pd.DataFrame(out)
+
+
+def slips_mc_stations(
+    theta,
+    S,
+    theta_sd,
+    S_sd,
+    T: float,
+    T_sd: float = 0.0,
+    imprint_scale: float = 1.0,
+    n: int = 2000,
+    seed: int = 0,
+) -> pd.DataFrame:
+    """Monte Carlo of every station with the uncertainty of T, on the branch that fits.
+
+    Draws ``n`` normal samples of theta, S and T per station (GUM Supplement
+    1; T is one tire, so one draw of T per sample is shared by all stations)
+    and inverts each with :func:`auto_branch`, so that a sample may switch
+    branch where the station is ill-conditioned; the spread then shows it,
+    where the first-order SD of the chosen branch does not.
+
+    Parameters
+    ----------
+    theta, S, theta_sd, S_sd : (N,) ndarray
+        Measured values and SDs [rad], [m].
+    T, T_sd : float
+        Tread pitch and its SD [m].
+    imprint_scale : float
+        Imprint pitch / T.
+    n : int
+        Samples per station.
+    seed : int
+        Seed of the generator (results are reproducible).
+
+    Returns
+    -------
+    DataFrame
+        ``alpha_mc_sd_deg, alpha_lo95_deg, alpha_hi95_deg, s_x_mc_sd, s_x_lo95,
+        s_x_hi95`` over the samples that fit a branch, ``other_branch_fraction``
+        (samples on the other branch than the nominal station's) and
+        ``out_of_domain_fraction`` (samples that fit neither).
+    """
+    theta = np.atleast_1d(np.asarray(theta, float))
+    S = np.atleast_1d(np.asarray(S, float))
+    theta_sd = np.nan_to_num(np.broadcast_to(np.asarray(theta_sd, float), theta.shape))
+    S_sd = np.nan_to_num(np.broadcast_to(np.asarray(S_sd, float), S.shape))
+    rng = np.random.default_rng(seed)
+    m = len(theta)
+    th = theta[:, None] + theta_sd[:, None] * rng.standard_normal((m, n))
+    ss = S[:, None] + S_sd[:, None] * rng.standard_normal((m, n))
+    tt = T + T_sd * rng.standard_normal((1, n))
+    a, _, sx, b, _, _ = auto_branch(th, ss, tt, imprint_scale)
+    _, _, _, b0, _, _ = auto_branch(theta, S, T, imprint_scale)
+    fit = b != ""
+    nfit = fit.sum(axis=1)
+    enough = (nfit >= 20) & (b0 != "")
+
+    def q(x, p):
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows stay NaN
+            return np.where(enough, np.nanquantile(np.where(fit, x, np.nan), p, axis=1), np.nan)
+
+    def sd(x):
+        xm = np.where(fit, x, np.nan)
+        with np.errstate(invalid="ignore"):
+            mean = np.nansum(np.nan_to_num(xm), axis=1) / np.maximum(nfit, 1)
+            var = np.nansum(np.nan_to_num(xm - mean[:, None]) ** 2, axis=1) / np.maximum(
+                nfit - 1, 1
+            )
+        return np.where(enough, np.sqrt(var), np.nan)
+
+    other = fit & (b != b0[:, None])
+    return pd.DataFrame(
+        {
+            "alpha_mc_sd_deg": np.degrees(sd(a)),
+            "alpha_lo95_deg": np.degrees(q(a, 0.025)),
+            "alpha_hi95_deg": np.degrees(q(a, 0.975)),
+            "s_x_mc_sd": sd(sx),
+            "s_x_lo95": q(sx, 0.025),
+            "s_x_hi95": q(sx, 0.975),
+            "other_branch_fraction": np.where(b0 != "", other.sum(axis=1) / n, np.nan),
+            "out_of_domain_fraction": 1.0 - nfit / n,
+        }
+    )
+
+
+def reason_text(
+    slip_reason,
+    branch,
+    ambiguous,
+    q=None,
+    alpha_other_deg=None,
+    ill_conditioned=None,
+    measure_text=None,
+) -> np.ndarray:
+    """Plain words per station: what the inversion did, or why it could not.
+
+    Parameters
+    ----------
+    slip_reason : (N,) array of str
+        Codes of :data:`REASONS` ("" where inverted) or ``"no_measurement"``.
+    branch : (N,) array of str
+        Branch used ("" where not inverted).
+    ambiguous : (N,) array of bool
+        Both branches fit.
+    q : (N,) ndarray, optional
+        S sin(theta) / T_imprint, quoted when it exceeds 1.
+    alpha_other_deg : (N,) ndarray, optional
+        alpha on the other branch, quoted where ambiguous.
+    ill_conditioned : (N,) array of bool, optional
+        From :func:`sensitivity_to_pitch`.
+    measure_text : (N,) array of str, optional
+        Why theta or S could not be measured, in words.
+
+    Returns
+    -------
+    (N,) ndarray of str
+    """
+    code = np.atleast_1d(np.asarray(slip_reason, str))
+    n = len(code)
+    branch = np.broadcast_to(np.asarray(branch, str), (n,))
+    amb = np.broadcast_to(np.asarray(ambiguous, bool), (n,))
+    out = []
+    for i in range(n):
+        c = code[i]
+        if c == "no_measurement":
+            why = "" if measure_text is None else str(measure_text[i])
+            out.append(f"not measured: {why}" if why else "not measured")
+            continue
+        if c == "S_sin_theta_over_T":
+            qi = float(q[i]) if q is not None else float("nan")
+            out.append(
+                f"not inverted: S sin(theta)/T = {qi:.3f} > 1, no slip angle fits eq. (11); "
+                "S is too long for T at this theta (T too small, or S or theta off)"
+            )
+            continue
+        if c == "alpha_out_of_range":
+            out.append("not inverted: neither branch of eq. (11) gives alpha in [0, 90) deg")
+            continue
+        if c:
+            out.append(f"not inverted: {REASONS.get(c, c)}")
+            continue
+        words = "braking or free rolling" if branch[i] == "braking" else "driven"
+        if amb[i]:
+            other = ""
+            if alpha_other_deg is not None:
+                other = f" (alpha {float(alpha_other_deg[i]):.1f} deg)"
+            other_name = "driving" if branch[i] == "braking" else "braking"
+            s = f"{branch[i]} branch ({words}); ambiguous: the {other_name} branch also fits{other}"
+        else:
+            s = f"{branch[i]} branch ({words}), the only one that fits"
+        if ill_conditioned is not None and bool(ill_conditioned[i]):
+            s += (
+                "; ill-conditioned: T -+ 3 % (or -+ its SD) flips the branch or moves "
+                f"alpha by more than {ILL_CONDITIONED_ALPHA_DEG:g} deg"
+            )
+        out.append(s)
+    return np.array(out, dtype=object)

@@ -337,6 +337,7 @@ def measure(
                     tread_pitch_sd,
                     branch,
                     imprint_scale,
+                    res.reason,
                 ),
             ],
             axis=1,
@@ -346,7 +347,16 @@ def measure(
 
 
 def slips_table(
-    theta, S, theta_sd, S_sd, T, T_sd=0.0, branch="auto", imprint_scale=1.0
+    theta,
+    S,
+    theta_sd,
+    S_sd,
+    T,
+    T_sd=0.0,
+    branch="auto",
+    imprint_scale=1.0,
+    measure_reason=None,
+    mc_samples: int = 2000,
 ) -> pd.DataFrame:
     """Slips per station from measured striations, by :mod:`yawkit.slip` (eqs. 9-12).
 
@@ -363,12 +373,24 @@ def slips_table(
         the braking one where both are valid (flagged in ``branch_ambiguous``).
     imprint_scale : float
         Imprint pitch / T (see :mod:`yawkit.slip`).
+    measure_reason : (N,) array of str, optional
+        The measurement's reason codes (:data:`REASONS`), put into words in
+        ``reason_text`` where a station was not measured.
+    mc_samples : int
+        Monte Carlo samples per station (:func:`yawkit.slip.slips_mc_stations`,
+        with the SD of T); 0 skips it.
 
     Returns
     -------
     DataFrame
         ``alpha_deg, alpha_sd_deg, phi_deg, phi_sd_deg, s_x, s_x_sd, s_y,
-        s_y_sd, branch, branch_ambiguous, slip_reason`` (first-order SDs).
+        s_y_sd, branch, branch_ambiguous, slip_reason, reason_text``, the
+        sensitivity to T (``dalpha_T3_deg``: the largest change of alpha for
+        T -+ 3 % or -+ its SD, ``ill_conditioned``) and, with Monte Carlo,
+        ``alpha_lo95_deg, alpha_hi95_deg, s_x_lo95, s_x_hi95,
+        other_branch_fraction``. ``alpha_sd_deg`` and ``s_x_sd`` are the
+        first-order SDs of the chosen branch, widened to the Monte Carlo SD
+        where that is larger (ill-conditioned stations).
     """
     from yawkit import slip
 
@@ -397,6 +419,39 @@ def slips_table(
     why[~np.isfinite(theta) | ~np.isfinite(S)] = "no_measurement"
     for k in out:
         sd[k][~np.isfinite(out[k])] = np.nan
+    sens = slip.sensitivity_to_pitch(theta, S, T, T_sd, imprint_scale)
+    extra = {}
+    if mc_samples:
+        mc = slip.slips_mc_stations(theta, S, theta_sd, S_sd, T, T_sd, imprint_scale, mc_samples)
+        with np.errstate(invalid="ignore"):
+            sd["alpha"] = np.where(
+                np.isfinite(sd["alpha"]),
+                np.fmax(sd["alpha"], np.radians(mc.alpha_mc_sd_deg.to_numpy())),
+                sd["alpha"],
+            )
+            sd["s_x"] = np.where(
+                np.isfinite(sd["s_x"]), np.fmax(sd["s_x"], mc.s_x_mc_sd.to_numpy()), sd["s_x"]
+            )
+        extra = {
+            k: mc[k].to_numpy()
+            for k in ("alpha_lo95_deg", "alpha_hi95_deg", "s_x_lo95", "s_x_hi95")
+        }
+        extra["other_branch_fraction"] = mc.other_branch_fraction.to_numpy()
+    with np.errstate(invalid="ignore"):
+        q = S * np.sin(theta) / (T * imprint_scale)
+    alt = np.where(chosen == "braking", res["driving"].alpha, res["braking"].alpha)
+    words = None
+    if measure_reason is not None:
+        words = [REASONS.get(str(r), str(r)) if r else "" for r in measure_reason]
+    text = slip.reason_text(
+        why,
+        chosen,
+        ambiguous,
+        q,
+        np.degrees(alt),
+        sens.ill_conditioned.to_numpy(),
+        words,
+    )
     return pd.DataFrame(
         {
             "alpha_deg": np.degrees(out["alpha"]),
@@ -410,5 +465,9 @@ def slips_table(
             "branch": np.where(np.isfinite(out["alpha"]), chosen, ""),
             "branch_ambiguous": ambiguous,
             "slip_reason": why,
+            "reason_text": text,
+            "dalpha_T3_deg": sens.dalpha_max_deg.to_numpy(),
+            "ill_conditioned": sens.ill_conditioned.to_numpy(),
+            **extra,
         }
     )
