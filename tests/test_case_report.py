@@ -92,3 +92,24 @@ def test_report_bad_case_exits_2(tmp_path, capsys):
     assert main(["report", str(bad), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "case.toml" in err and "error" in err
+
+
+def test_first_page_states_the_speed_interval_and_the_inversion_counts(demo):
+    import re
+
+    page1 = pypdf.PdfReader(demo / "report.pdf").pages[0].extract_text().replace("\n", " ")
+    m = re.search(
+        r"Speed at the start of the marks: ([0-9.]+) km/h, 95 % interval ([0-9.]+) to ([0-9.]+)",
+        page1,
+    )
+    assert m, page1[:500]
+    v, lo, hi = (float(x) for x in m.groups())
+    # the sample's truth initial speed, stated in its case.toml: 54.0 km/h
+    assert lo < v < hi and lo <= 54.0 <= hi
+    assert "The 95 % interval includes" in page1 and "SAE 2009-01-0103" in page1
+    # every mark says how many of its stations could be inverted
+    for wheel in ("FL", "FR", "RL", "RR"):
+        assert re.search(rf"{wheel} mark: \d+ of \d+ stations inverted", page1), wheel
+    html = (demo / "report.html").read_text()
+    assert html.index("Findings") < html.index("Case inputs")
+    assert "reason_text" in html and "Sensitivity of the RR mark to T" in html

@@ -188,6 +188,30 @@ def slip_summary(inverted: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def pitch_sensitivity(
+    inverted: dict, cf: CaseFile, tread_pitch: float, scales: dict[str, float] | None = None
+) -> dict:
+    """Per mark: alpha and s_x for T -+ its SD and -+ 3 % (:func:`yawkit.slip.sensitivity_summary`).
+
+    Returns
+    -------
+    dict of str -> DataFrame
+    """
+    from yawkit.slip import sensitivity_summary
+
+    out = {}
+    for m in cf.marks:
+        t = inverted[m.wheel]
+        out[m.wheel] = sensitivity_summary(
+            np.radians(t.theta_deg.to_numpy(float)),
+            t.S_m.to_numpy(float),
+            m.tread_pitch_or(tread_pitch),
+            m.tread_pitch_sd,
+            1.0 if scales is None else scales[m.wheel],
+        )
+    return out
+
+
 def critical_speeds(measured: dict, cf: CaseFile, mu: float, mu_sd: float) -> pd.DataFrame:
     """Step 3: the speed at the start of each mark and of the car, eq. (1), with 95 % intervals.
 
@@ -387,6 +411,10 @@ class CaseAnalysis:
     def slip_summary(self) -> pd.DataFrame:
         """Per mark: stations inverted out of the total, ambiguous, ill-conditioned, why not."""
         return slip_summary(self.slips())
+
+    def pitch_sensitivity(self) -> dict:
+        """Per mark: how alpha and s_x move with T -+ its SD and -+ 3 %."""
+        return pitch_sensitivity(self.slips(), self.file, self.tread_pitch, self.imprint_scales)
 
     def critical_speed(self) -> pd.DataFrame:
         mu = self.settings.mu

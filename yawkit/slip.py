@@ -835,3 +835,57 @@ def reason_text(
             )
         out.append(s)
     return np.array(out, dtype=object)
+
+
+def sensitivity_summary(
+    theta, S, T: float, T_sd: float = 0.0, imprint_scale: float = 1.0, changes=T_CHANGES
+) -> pd.DataFrame:
+    """One mark's answer for T -+ its SD and -+ 3 %: a row per value of T.
+
+    Built on :func:`sensitivity_to_pitch`. For the nominal T and each change
+    it gives the T used [mm], the median alpha [deg] and s_x over the stations
+    that fit a branch, how many fit, how many on the driving branch, and how
+    many changed branch against the nominal T.
+
+    Parameters
+    ----------
+    theta, S : (N,) ndarray
+        Striation angle [rad] and pitch [m] per station.
+    T, T_sd : float
+        Tread pitch and its SD [m].
+    imprint_scale : float
+        Imprint pitch / T.
+    changes : sequence of float
+        Relative changes of T [-].
+
+    Returns
+    -------
+    DataFrame
+        ``T_case, T_mm, alpha_median_deg, s_x_median, inverted, driving,
+        branch_changed``.
+    """
+    sens = sensitivity_to_pitch(theta, S, T, T_sd, imprint_scale, changes)
+    cases = [("T", T, "")]
+    if T_sd > 0:
+        cases += [("T-sd", T - T_sd, "[T-sd]"), ("T+sd", T + T_sd, "[T+sd]")]
+    cases += [(f"T{100 * c:+.0f}%", T * (1 + c), f"[T{100 * c:+.0f}%]") for c in changes]
+    rows = []
+    for tag, Tc, suffix in cases:
+        a = sens[f"alpha_deg{suffix}"].to_numpy(float)
+        sx = sens[f"s_x{suffix}"].to_numpy(float)
+        b = sens[f"branch{suffix}"].to_numpy(str)
+        ok = np.isfinite(a)
+        rows.append(
+            {
+                "T_case": tag,
+                "T_mm": 1e3 * Tc,
+                "alpha_median_deg": float(np.median(a[ok])) if ok.any() else np.nan,
+                "s_x_median": float(np.median(sx[ok & np.isfinite(sx)]))
+                if (ok & np.isfinite(sx)).any()
+                else np.nan,
+                "inverted": int(ok.sum()),
+                "driving": int((b == "driving").sum()),
+                "branch_changed": int((b != sens.branch.to_numpy(str)).sum()),
+            }
+        )
+    return pd.DataFrame(rows)

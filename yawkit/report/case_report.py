@@ -33,7 +33,11 @@ METHOD = [
     "cot a''t)/(a''t - a't) (eqs. 17, 19, 20, 22), taken at each wheel's static load; "
     "T in eq. (11) is scaled by that factor (about 0.96).",
     "Critical speed: v = sqrt(mu g r) (eq. 1), r from a least-squares circle fitted to "
-    "the measured centreline over the stated chord.",
+    "the measured centreline over the stated chord from the start of the mark, times "
+    "sqrt(mean sin theta) (the share of the sliding friction across the path) and "
+    "1.041, the mean ratio of actual to CSF speed in 29 tests (Amirault & MacInnis, SAE "
+    "2009-01-0103); the 95 % interval combines mu_sd, the fit, the chord choice and the "
+    "method's 6.3 % scatter, and the marks are combined without shrinking shared terms.",
     "Simulation: a vehicle model on TMeasy tires (Rill) with the case's maneuver; the "
     "striated marks are deposited by the shoulder blocks at the outer border of the "
     "contact patch (Section 5: eqs. 13-26), where |F_y| >= p%/100 mu F_z (eq. 18).",
@@ -45,8 +49,69 @@ METHOD = [
 
 STATION_COLUMNS = [
     "s_m", "theta_deg", "theta_sd_deg", "S_m", "S_sd_m", "alpha_deg", "alpha_sd_deg",
-    "s_x", "s_x_sd", "quality", "reason",
+    "alpha_lo95_deg", "alpha_hi95_deg", "s_x", "s_x_sd", "branch", "branch_ambiguous",
+    "ill_conditioned", "quality", "reason", "slip_reason", "reason_text",
 ]  # fmt: skip
+
+SPEED_COLUMNS = [
+    "wheel", "chord_m", "radius_m", "csf_speed_km_h", "lateral_share", "speed_km_h",
+    "speed_km_h_lo95", "speed_km_h_hi95", "mu_sd_pct", "fit_sd_pct", "chord_sd_pct",
+    "lateral_sd_pct", "method_sd_pct", "spread_sd_pct", "reason",
+]  # fmt: skip
+
+
+def findings_section(case) -> Section:
+    """Page 1: the speed at the start of the marks with its interval, and what the marks say.
+
+    The speed sentence names the combined estimate and its 95 % interval and
+    says what the interval includes (``critical_speed().attrs["sentence"]``);
+    the inversion sentence says per mark how many stations could be inverted,
+    how many are ambiguous or ill-conditioned, and the commonest reason why not.
+    """
+    csf = case.critical_speed()
+    summary = case.slip_summary()
+    paras = []
+    allrow = csf[csf.wheel == "all"]
+    if len(allrow):
+        r = allrow.iloc[0]
+        marks = csf[(csf.wheel != "all") & np.isfinite(csf.speed_km_h)]
+        per_mark = ", ".join(
+            f"{m.wheel} {m.speed_km_h:.1f} ({m.speed_km_h_lo95:.1f}-{m.speed_km_h_hi95:.1f})"
+            for m in marks.itertuples()
+        )
+        paras.append(
+            f"Speed at the start of the marks: {r.speed_km_h:.1f} km/h, 95 % interval "
+            f"{r.speed_km_h_lo95:.1f} to {r.speed_km_h_hi95:.1f} km/h, from the critical-speed "
+            f"formula (eq. 1) over the first {case.file.csf_chord:g} m of {len(marks)} marks "
+            f"combined. Per mark [km/h]: {per_mark}."
+        )
+        paras.append(csf.attrs.get("sentence", ""))
+    else:
+        paras.append("No mark gave a critical-speed estimate: " + "; ".join(csf.reason))
+    for row in summary.itertuples():
+        text = f"{row.wheel} mark: {row.inverted} of {row.stations} stations inverted to slips"
+        if row.inverted:
+            text += (
+                f" ({row.braking} on the braking branch, {row.driving} driving; "
+                f"{row.ambiguous} ambiguous, where the other branch also fits; "
+                f"{row.ill_conditioned} ill-conditioned, where T -+ 3 % flips the branch "
+                f"or moves alpha by more than 5 deg)"
+            )
+        if row.inverted < row.stations and row.main_reason:
+            text += f". Most of the rest: {row.main_reason}"
+        paras.append(text + ".")
+    return Section(
+        "Findings",
+        paras,
+        [
+            ("Speed at the start of the marks (95 % interval)", _present(csf, SPEED_COLUMNS)),
+            ("Stations inverted per mark", summary),
+        ],
+    )
+
+
+def _present(df: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
+    return df[[c for c in columns if c in df]]
 
 
 def _median(values) -> float:
@@ -113,17 +178,34 @@ def build_case_report(case) -> ReportDoc:
     )
     ov = case.overlay(closeups=_closeup_points(tables), closeup_size=1.5)
     ov.draw()
+    sensitivity = [
+        (f"Sensitivity of the {w} mark to T (alpha and s_x medians)", d)
+        for w, d in case.pitch_sensitivity().items()
+    ]
     sections = [
+        findings_section(case),
         Section("Inputs", [], [("Case inputs", _inputs_table(case))]),
         Section("Method", METHOD),
         Section(
             "Measured striations and slips",
             [
                 "theta, S and the slips inverted from them per station, with standard "
-                "uncertainties (SD). NaN marks a station that could not be measured; the "
-                "reason column says why."
+                "uncertainties (SD). NaN marks a station that could not be measured or "
+                "inverted; reason (measurement) and slip_reason are codes, reason_text says "
+                "it in words, with the branch of eq. (11) and whether the other branch also "
+                "fits (ambiguous). alpha_sd_deg is the first-order SD widened to the Monte "
+                "Carlo SD with the SD of T where that is larger; alpha_lo95/hi95 are the Monte "
+                "Carlo 95 % bounds, in which samples may change branch. ill_conditioned: T -+ 3 "
+                "% (or -+ its SD) flips the branch or moves alpha by more than 5 deg.",
+                "The sensitivity tables give, for each mark, the median alpha and s_x and the "
+                "stations inverted with T at its value, -+ its SD and -+ 3 %. Near free rolling "
+                "a few per cent in T can move alpha by degrees or turn braking into driving.",
             ],
-            [("Summary per mark (medians over measured stations)", summary), *measured],
+            [
+                ("Summary per mark (medians over measured stations)", summary),
+                *sensitivity,
+                *measured,
+            ],
             [
                 ("theta(s) and S(s), measured and simulated", profiles_figure(tables)),
                 ("Slip angle and longitudinal slip from the marks", slips_figure(inverted)),
@@ -131,7 +213,13 @@ def build_case_report(case) -> ReportDoc:
         ),
         Section(
             "Critical speed",
-            ["Eq. (1) with the road friction coefficient of the case."],
+            [
+                "Eq. (1) with the road friction coefficient of the case, the radius of a "
+                "circle fitted over the chord from the start of each mark, the lateral share "
+                "of the friction (mean sin theta over the chord: sliding friction opposes the "
+                "slip velocity, which the striations show), and the mean bias of the method "
+                "against crash tests. " + csf.attrs.get("sentence", ""),
+            ],
             [("Critical-speed estimate per mark", csf)],
         ),
         Section(
