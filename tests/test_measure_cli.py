@@ -210,3 +210,41 @@ def test_mark_too_faint(capsys, tmp_path):
 def test_bad_flags(files, capsys, tmp_path, flag, value):
     _, p = files
     one_line_error(capsys, args(p, tmp_path / "r.csv", **{flag: value}), flag.replace("_", "-"))
+
+
+@pytest.mark.parametrize("command", ["measure", "slip"])
+def test_tread_pitch_in_millimetres_is_refused(files, capsys, tmp_path, command):
+    _, p = files
+    if command == "measure":
+        argv = args(p, tmp_path / "r.csv", tread_pitch="32.65")
+    else:
+        argv = ["slip", "--theta-deg", "35", "--mark-pitch", "0.041", "--tread-pitch", "32.65"]
+    line = one_line_error(capsys, argv, "--tread-pitch")
+    assert "looks like millimetres" in line and "0.03265" in line
+
+
+def test_imprint_scale_flag_scales_the_pitch(files, capsys, tmp_path):
+    # eq. (11) with T k: the flag must give the alpha of the scaled pitch (as the report does)
+    from yawkit import slip
+
+    _, p = files
+    k = 0.96
+    res = {}
+    for scale in (1.0, k):
+        out = tmp_path / f"r{scale}.csv"
+        code, stdout, err = run(
+            capsys, *args(p, out, tread_pitch=SPEC.T, imprint_scale=scale), "--json"
+        )
+        assert code == 0, err
+        d = json.loads(stdout)
+        assert d["imprint_scale"] == scale and 0 <= d["inverted"] <= d["stations"]
+        res[scale] = pd.read_csv(out, keep_default_na=False, na_values=[""])
+    t = res[k]
+    expect = slip.slips_from_striations(
+        np.radians(t.theta_deg.to_numpy()), t.S_m.to_numpy(), SPEC.T * k, "braking"
+    )
+    ok = np.isfinite(t.alpha_deg) & (t.branch == "braking")
+    assert ok.sum() > 10
+    assert np.allclose(t.alpha_deg[ok], np.degrees(expect.alpha[ok]), atol=1e-3)
+    assert not np.allclose(res[1.0].alpha_deg[ok], t.alpha_deg[ok], atol=0.1, equal_nan=True)
+    assert t.reason_text.str.len().min() > 0

@@ -52,6 +52,21 @@ def _nonneg(name: str) -> Callable[[str], float]:
     return check
 
 
+def _pitch(name: str) -> Callable[[str], float]:
+    """A pitch in metres; 32.65 (millimetres) gets a clear one-line error."""
+    parse = _finite(name)
+
+    def check(text: str) -> float:
+        from yawkit.slip import check_pitch_metres
+
+        try:
+            return check_pitch_metres(parse(text), name)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    return check
+
+
 def _json_value(x):
     """JSON-safe scalar: NaN and inf become null, numpy scalars become floats."""
     if isinstance(x, (np.floating, float)):
@@ -100,13 +115,13 @@ def _add_slip(sub) -> None:
     )
     p.add_argument(
         "--mark-pitch",
-        type=_finite("--mark-pitch"),
+        type=_pitch("--mark-pitch"),
         required=True,
         help="striation pitch S along the mark [m]",
     )
     p.add_argument(
         "--tread-pitch",
-        type=_finite("--tread-pitch"),
+        type=_pitch("--tread-pitch"),
         required=True,
         help="tread shoulder block pitch T on the tire [m]",
     )
@@ -514,10 +529,19 @@ def _add_measure(sub) -> None:
         help="direction of the curve (default: inferred from the curvature)",
     )
     p.add_argument(
-        "--tread-pitch", type=_finite("--tread-pitch"), help="tread shoulder block pitch T [m]"
+        "--tread-pitch", type=_pitch("--tread-pitch"), help="tread shoulder block pitch T [m]"
     )
     p.add_argument(
         "--sd-tread-pitch", type=_nonneg("--sd-tread-pitch"), default=0.0, help="SD of T [m]"
+    )
+    p.add_argument(
+        "--imprint-scale",
+        type=_finite("--imprint-scale"),
+        default=1.0,
+        help=(
+            "imprint pitch / T (yawkit.marks.imprint_scale(Fz, r0, c_R); the case report "
+            "applies it at each wheel's static load); default 1: the paper's eq. (11)"
+        ),
     )
     p.add_argument(
         "--branch",
@@ -553,8 +577,8 @@ def _run_measure(args) -> None:
 
     if args.step <= 0:
         raise UsageError(f"--step must be positive, got {args.step}")
-    if args.tread_pitch is not None and args.tread_pitch <= 0:
-        raise UsageError(f"--tread-pitch must be positive, got {args.tread_pitch}")
+    if not args.imprint_scale > 0:
+        raise UsageError(f"--imprint-scale must be positive, got {args.imprint_scale}")
     progress = _measure_progress()
     try:
         if args.world is not None:
@@ -569,6 +593,7 @@ def _run_measure(args) -> None:
             tread_pitch=args.tread_pitch,
             tread_pitch_sd=args.sd_tread_pitch,
             branch=args.branch,
+            imprint_scale=args.imprint_scale,
             step=args.step,
             pixels=args.pixels,
             progress=progress,
@@ -610,6 +635,12 @@ def _run_measure(args) -> None:
         out["alpha_deg_median"] = float(m["alpha_deg"].median()) if len(m) else math.nan
         out["s_x_median"] = float(m["s_x"].median()) if len(m) else math.nan
         out["branch_ambiguous_stations"] = int(m["branch_ambiguous"].sum())
+        inverted = np.isfinite(tb["alpha_deg"].to_numpy(float))
+        out["imprint_scale"] = args.imprint_scale
+        out["inverted"] = int(inverted.sum())
+        out["ill_conditioned_stations"] = int(tb["ill_conditioned"].sum())
+        failed = tb["reason_text"][~inverted & (tb["reason"] == "")]
+        out["not_inverted_reason"] = str(failed.mode().iloc[0]) if len(failed) else ""
     turn_note = " (inferred from the curvature)" if res.turn_inferred else ""
     lines = [
         f"mark           {fit.curve.length:.2f} m long, {1000 * fit.width:.0f} mm wide, "
@@ -627,6 +658,14 @@ def _run_measure(args) -> None:
             f"alpha [deg]    median {out['alpha_deg_median']:.2f}   "
             f"s_x median {out['s_x_median']:.3f}"
         )
+        lines.append(
+            f"inverted       {out['inverted']} of {len(tb)} stations "
+            f"(imprint scale {args.imprint_scale:g}); "
+            f"{out['ill_conditioned_stations']} ill-conditioned (T -+ 3 % flips the branch "
+            "or moves alpha by > 5 deg)"
+        )
+        if out["not_inverted_reason"]:
+            lines.append(f"not inverted   e.g. {out['not_inverted_reason']}")
         if out["branch_ambiguous_stations"]:
             lines.append(
                 f"note: eq. (11) is ambiguous at {out['branch_ambiguous_stations']} stations "

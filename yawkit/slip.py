@@ -889,3 +889,45 @@ def sensitivity_summary(
             }
         )
     return pd.DataFrame(rows)
+
+
+#: Plausible tread and striation pitches [m]: passenger-car and truck shoulder
+#: blocks are about 15-60 mm long; anything from 1 m up is surely millimetres.
+PITCH_RANGE_M = (0.005, 0.2)
+
+
+def check_pitch_metres(value: float, name: str = "T") -> float:
+    """Refuse a pitch that cannot be in metres (e.g. 32.65 for a 32.65 mm pitch).
+
+    Parameters
+    ----------
+    value : float
+        The pitch as given [m].
+    name : str
+        The input's name, for the message (a flag or a key).
+
+    Returns
+    -------
+    float
+        ``value``, when it lies within :data:`PITCH_RANGE_M`.
+
+    Raises
+    ------
+    ValueError
+        One line naming the input: "looks like millimetres" from 1 up (with
+        the value in metres to give instead), else the plausible range.
+    """
+    v = float(value)
+    lo, hi = PITCH_RANGE_M
+    if not np.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} = {value!r}: a pitch must be a positive number of metres")
+    if v >= 1.0:
+        raise ValueError(
+            f"{name} = {v:g} looks like millimetres: give the pitch in metres "
+            f"({v / 1000:g} for {v:g} mm)"
+        )
+    if not lo <= v <= hi:
+        raise ValueError(
+            f"{name} = {v:g} m is not a plausible pitch: expected {lo:g} to {hi:g} m (5 to 200 mm)"
+        )
+    return v
