@@ -297,3 +297,69 @@ def test_slips_table_every_station_has_words():
     assert "> 1" in t.reason_text[3]
     assert t.alpha_lo95_deg[0] < 20.0 < t.alpha_hi95_deg[0]
     assert np.isfinite(t.dalpha_T3_deg[0]) and not t.ill_conditioned[0]
+
+
+# ---------------------------------------------------------------------------
+# The samples against their own truth (issue 11, section 4)
+# ---------------------------------------------------------------------------
+# The bundled samples were deposited with the paper's literal kinematics (eq. 22 with
+# Code 5: blocks cross the patch at omega r_eff, r_eff ~ r0 - 2/3 dz), so their
+# striations do not follow the slip velocity v - omega r_d e_x of the tire model:
+# inverting the truth theta and S of truth.csv itself (no measurement involved) misses
+# the truth alpha by a median of 10.0 deg (step steer FR), 3.2 deg (RR), 3.8 deg (RL),
+# 6.8 deg (braking FR). The measurement adds only ~0.5 deg to that. These tests pass
+# once make_samples.py regenerates the samples with consistent kinematics (issue 11 s. 1).
+SAMPLES_INCONSISTENT = (
+    "samples deposited with the paper's kinematics: truth theta/S invert to truth alpha "
+    "only within a median 3-10 deg (step steer FR -10.0, RR -3.2, RL +3.8; braking FR "
+    "-6.8 deg); regenerate the samples with consistent kinematics (issue 11 s. 1)"
+)
+SAMPLE_MARKS = [("passat_step_steer", w) for w in ("FL", "FR", "RL", "RR")] + [
+    ("passat_braking_yaw", w) for w in ("FL", "FR")
+]
+
+
+@pytest.fixture(scope="module")
+def sample_cases():
+    from yawkit import samples
+    from yawkit.case import CaseAnalysis
+
+    return {
+        n: CaseAnalysis(samples.case_file(n)) for n in ("passat_step_steer", "passat_braking_yaw")
+    }
+
+
+@pytest.mark.xfail(strict=True, reason=SAMPLES_INCONSISTENT)
+@pytest.mark.parametrize(("name", "wheel"), SAMPLE_MARKS)
+def test_sample_truth_striations_invert_to_truth_alpha(sample_cases, name, wheel):
+    from yawkit import samples
+
+    case = sample_cases[name]
+    mark = next(m for m in case.file.marks if m.wheel == wheel)
+    g = samples.truth(name)
+    g = g[(g.wheel == wheel) & np.isfinite(g.theta_deg)]
+    alpha, *_ = slip.auto_branch(
+        np.radians(g.theta_deg.to_numpy()),
+        g.S_m.to_numpy(),
+        mark.tread_pitch_or(case.tread_pitch),
+        case.imprint_scales[wheel],
+    )
+    d = np.degrees(alpha) - g.alpha_deg.to_numpy()
+    assert np.isfinite(d).mean() >= 0.9
+    assert np.nanmedian(np.abs(d)) <= 1.0
+
+
+@pytest.mark.xfail(strict=True, reason=SAMPLES_INCONSISTENT)
+@pytest.mark.parametrize(("name", "wheel"), SAMPLE_MARKS)
+def test_sample_measured_alpha_meets_truth(sample_cases, name, wheel):
+    import pandas as pd
+
+    from yawkit import samples
+
+    t = sample_cases[name].slips()[wheel].sort_values("s_m")
+    g = samples.truth(name)
+    g = g[g.wheel == wheel][["s_m", "alpha_deg"]].rename(columns={"alpha_deg": "truth"})
+    j = pd.merge_asof(t[["s_m", "alpha_deg"]], g, on="s_m", direction="nearest")
+    d = (j.alpha_deg - j.truth).to_numpy()
+    assert np.isfinite(d).mean() >= 0.8
+    assert np.nanmedian(np.abs(d)) <= 2.0
