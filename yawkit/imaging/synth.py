@@ -929,7 +929,152 @@ def _gain(spec: CaseSpec, s):
     return g
 
 
-def make_case(spec: CaseSpec | str, seed: int | None = None) -> SynthCase:
+@dataclass(frozen=True)
+class TrackSource:
+    """Drive :func:`make_case` from a vehicle run's wheel kinematics.
+
+    Attributes
+    ----------
+    track : DataFrame
+        A WheelTrack (DESIGN.md) with at least ``t, wheel, xQ, yQ, exx, exy,
+        eyx, eyy, omega, r0, rd, vx, vy, sx, alpha``.
+    wheel : str
+        The wheel whose mark is drawn.
+    t_range : (float, float), optional
+        Times of the start and the end of the mark [s]; the whole track when None.
+    """
+
+    track: pd.DataFrame
+    wheel: str
+    t_range: tuple[float, float] | None = None
+
+
+def track_kinematics(source: TrackSource) -> dict:
+    """The mark a wheel prints, from its WheelTrack rows (consistent print kinematics).
+
+    A block on the circumference at r0 passes the patch every (p / r0) / omega
+    seconds; the printing block slides over the road with the tire's slip
+    velocity v_s = v - omega r_d e_x (DESIGN.md, print kinematics), so its
+    striation runs along v_s, at theta from the path tangent v (eq. 12:
+    theta = phi - alpha), and the stripes lie |v| p / (r0 omega) apart along
+    the path (eq. 11 with the imprint pitch T r_d / r0: S = T_imp sin(phi) /
+    sin(theta) = |v| T / (r0 omega)). A locked wheel (omega = 0) prints no
+    striations.
+
+    Returns
+    -------
+    dict
+        ``t`` [s], ``xy`` (N, 2) contact-point path [m], ``s`` its arc length
+        [m], ``theta`` [rad], ``S_per_T`` = |v| / (r0 omega) [-] (inf when
+        locked), ``spin`` = int omega dt [rad], ``alpha`` [rad], ``s_x`` [-],
+        ``r0`` [m].
+    """
+    tr = source.track
+    w = tr[tr["wheel"].to_numpy() == source.wheel].sort_values("t")
+    if len(w) < 3:
+        raise ValueError(f"track: wheel {source.wheel!r} has fewer than 3 rows")
+    t = w["t"].to_numpy(float)
+    om = w["omega"].to_numpy(float)
+    spin = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(t) * (om[1:] + om[:-1]))])
+    if source.t_range is not None:
+        m = (t >= source.t_range[0]) & (t <= source.t_range[1])
+        if m.sum() < 3:
+            raise ValueError(f"track: t_range {source.t_range} holds fewer than 3 rows")
+        w, t, spin = w[m], t[m], spin[m]
+    ex = w[["exx", "exy"]].to_numpy(float)
+    ey = w[["eyx", "eyy"]].to_numpy(float)
+    vx, vy = w["vx"].to_numpy(float), w["vy"].to_numpy(float)
+    omega, rd, r0 = (w[c].to_numpy(float) for c in ("omega", "rd", "r0"))
+    v = vx[:, None] * ex + vy[:, None] * ey
+    vs = v - (omega * rd)[:, None] * ex  # the slip velocity
+    speed = np.hypot(*v.T)
+    cosang = np.sum(v * vs, axis=1) / np.maximum(speed * np.hypot(*vs.T), 1e-12)
+    xy = w[["xQ", "yQ"]].to_numpy(float)
+    with np.errstate(divide="ignore"):
+        s_per_t = np.where(omega > 0, speed / (r0 * np.maximum(omega, 1e-300)), np.inf)
+    return {
+        "t": t,
+        "xy": xy,
+        "s": np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))]),
+        "theta": np.arccos(np.clip(cosang, -1.0, 1.0)),
+        "S_per_T": s_per_t,
+        "spin": spin,
+        "alpha": w["alpha"].to_numpy(float),
+        "s_x": w["sx"].to_numpy(float),
+        "r0": float(np.median(r0)),
+    }
+
+
+def _n_blocks(circumference: float, T: float) -> int:
+    """Number of shoulder blocks round a tire of the given circumference and mean pitch."""
+    return max(round(circumference / T), 8)
+
+
+def _turn_of(xy: np.ndarray) -> str:
+    """'left' when the path's heading grows overall (counter-clockwise)."""
+    d = np.diff(xy, axis=0)
+    return "left" if np.unwrap(np.arctan2(d[:, 1], d[:, 0]))[[0, -1]] @ [-1, 1] > 0 else "right"
+
+
+def _path_from_curvature(s: np.ndarray, kappa: np.ndarray):
+    """Plane path and heading from curvature, by the trapezoidal rule from the origin."""
+    heading = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * np.diff(s))])
+    ds = np.diff(s)
+    xy = np.column_stack(
+        [
+            np.concatenate(
+                [[0.0], np.cumsum(0.5 * ds * (np.cos(heading[1:]) + np.cos(heading[:-1])))]
+            ),
+            np.concatenate(
+                [[0.0], np.cumsum(0.5 * ds * (np.sin(heading[1:]) + np.sin(heading[:-1])))]
+            ),
+        ]
+    )
+    return xy, heading
+
+
+def _track_tables(spec: CaseSpec, kin: dict, ds: float):
+    """Dense tables along the printed path (the analogue of :func:`_truth_tables`)."""
+    n = int(np.ceil(kin["s"][-1] / ds)) + 1
+    s = np.linspace(0.0, kin["s"][-1], n)
+    x = np.interp(s, kin["s"], kin["xy"][:, 0])
+    y = np.interp(s, kin["s"], kin["xy"][:, 1])
+    xy = np.column_stack([x - x[0], y - y[0]])
+    g = np.gradient(xy, s, axis=0)
+    heading = np.unwrap(np.arctan2(g[:, 1], g[:, 0]))
+    kappa = np.gradient(heading, s)
+    alpha = np.interp(s, kin["s"], kin["alpha"])
+    s_x = np.interp(s, kin["s"], kin["s_x"])
+    theta = np.interp(s, kin["s"], kin["theta"])
+    # the blocks share the circumference at r0: the mean pitch is 2 pi r0 / n_blocks
+    T_eff = 2 * np.pi * kin["r0"] / _n_blocks(2 * np.pi * kin["r0"], spec.T)
+    S = T_eff * np.interp(s, kin["s"], kin["S_per_T"])
+    phi = theta + alpha  # eq. (12)
+    width = spec.width * (1.0 + spec.width_wave * np.sin(2 * np.pi * s / spec.width_period + 0.4))
+    return s, xy, heading, kappa, alpha, s_x, theta, S, phi, width
+
+
+def _track_block_stations(kin: dict, seq: np.ndarray, k0: int) -> np.ndarray:
+    """Stations where block after block prints: where the spin reaches each block's angle.
+
+    The pitch sequence ``seq`` (mean 1) is laid round the tire at r0 and
+    started at block ``k0``.
+    """
+    ang = np.cumsum(np.roll(seq, -k0)) * (2 * np.pi / len(seq))
+    spin = kin["spin"] - kin["spin"][0]
+    total = float(spin[-1])
+    if not total > 0:
+        return np.zeros(0)  # locked: no block passes, no striations
+    reps = int(np.ceil(total / ang[-1])) + 1
+    angles = (np.arange(reps)[:, None] * ang[-1] + ang[None, :]).ravel()
+    angles = angles[angles < total]
+    inc = np.maximum.accumulate(spin) + 1e-12 * np.arange(len(spin))  # strictly increasing
+    return np.interp(angles, inc, kin["s"])
+
+
+def make_case(
+    spec: CaseSpec | str, seed: int | None = None, source: TrackSource | None = None
+) -> SynthCase:
     """Render one synthetic case with its ground truth.
 
     Parameters
@@ -938,6 +1083,15 @@ def make_case(spec: CaseSpec | str, seed: int | None = None) -> SynthCase:
         A spec, or the name of one of :data:`PRESETS`.
     seed : int, optional
         Overrides ``spec.seed``.
+    source : TrackSource, optional
+        Take the mark's path, theta(s), S(s), alpha(s) and s_x(s) from a
+        vehicle run's wheel kinematics (:func:`track_kinematics`) instead of
+        the spec's linear alpha(s), s_x(s) and curvature: the stripes are
+        printed block by block as the wheel turns (the spec's pitch sequence
+        round the tire at r0), so S and theta follow the run, and a locked
+        wheel leaves a smooth mark. ``spec.length``, ``radius``,
+        ``radius_end``, ``turn``, ``alpha_deg``, ``s_x`` and ``rotation_deg``
+        are then taken from the run.
 
     Returns
     -------
@@ -949,27 +1103,25 @@ def make_case(spec: CaseSpec | str, seed: int | None = None) -> SynthCase:
         spec = PRESETS[spec]
     if seed is not None:
         spec = replace(spec, seed=seed)
+    kin = None
+    if source is not None:
+        kin = track_kinematics(source)
+        spec = replace(spec, turn=_turn_of(kin["xy"]), length=float(kin["s"][-1]))
     if spec.turn not in ("left", "right"):
         raise ValueError(f"turn must be 'left' or 'right', got {spec.turn!r}")
     rng = np.random.default_rng(spec.seed)
     px = spec.pixel_size
     ds = min(0.002, 0.5 * px)
-    s, kappa, alpha, s_x, theta, S, phi, width = _truth_tables(spec, ds)
-    # centreline: chord along the image columns (+ rotation), direction random
-    heading = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * np.diff(s))])
-    xy = np.column_stack(
-        [
-            np.concatenate(
-                [[0.0], np.cumsum(0.5 * np.diff(s) * (np.cos(heading[1:]) + np.cos(heading[:-1])))]
-            ),
-            np.concatenate(
-                [[0.0], np.cumsum(0.5 * np.diff(s) * (np.sin(heading[1:]) + np.sin(heading[:-1])))]
-            ),
-        ]
-    )
+    if kin is None:
+        s, kappa, alpha, s_x, theta, S, phi, width = _truth_tables(spec, ds)
+        xy, heading = _path_from_curvature(s, kappa)
+    else:
+        s, xy, heading, kappa, alpha, s_x, theta, S, phi, width = _track_tables(spec, kin, ds)
+    # centreline: chord along the image columns (+ rotation), direction random;
+    # a vehicle run keeps its own frame
     chord = xy[-1] - xy[0]
     rot = np.radians(spec.rotation_deg) + (np.pi if rng.random() < 0.5 else 0.0)
-    rot -= np.arctan2(chord[1], chord[0])
+    rot = 0.0 if kin is not None else rot - np.arctan2(chord[1], chord[0])
     cr, sr = np.cos(rot), np.sin(rot)
     xy = xy @ np.array([[cr, sr], [-sr, cr]])
     heading = heading + rot
@@ -1038,15 +1190,19 @@ def make_case(spec: CaseSpec | str, seed: int | None = None) -> SynthCase:
         soft_right=soft_r,
     )
     # the mark: striations
-    nb = max(round(spec.circumference / spec.T), 8)
+    nb = _n_blocks(spec.circumference if kin is None else 2 * np.pi * kin["r0"], spec.T)
     seq = pitch_sequence(rng, nb, spec.pitch_ratios, spec.run_length)
-    sk = [rng.uniform(0.0, S[0])]
-    k = int(rng.integers(nb))
-    while sk[-1] < L:
-        sk.append(sk[-1] + np.interp(sk[-1], s, S) * seq[k % nb])
-        k += 1
-    sk = np.asarray(sk)
-    sk_j = sk + spec.jitter * np.interp(sk, s, S) * rng.standard_normal(len(sk))
+    if kin is None:
+        sk = [rng.uniform(0.0, S[0])]
+        k = int(rng.integers(nb))
+        while sk[-1] < L:
+            sk.append(sk[-1] + np.interp(sk[-1], s, S) * seq[k % nb])
+            k += 1
+        sk = np.asarray(sk)
+    else:  # block after block as the wheel turns
+        sk = _track_block_stations(kin, seq, int(rng.integers(nb)))
+    S_fin = np.where(np.isfinite(S), S, 0.0)
+    sk_j = sk + spec.jitter * np.interp(sk, s, S_fin) * rng.standard_normal(len(sk))
     keep = (sk_j > 0.002) & (sk_j < L - 0.002)
     sk_j = sk_j[keep]
     th_k = np.interp(sk_j, s, theta)
@@ -1055,41 +1211,43 @@ def make_case(spec: CaseSpec | str, seed: int | None = None) -> SynthCase:
     p_k = np.interp(sk_j, s, S) * np.sin(th_k)
     irr = float(spec.irregularity)
     widths_k = spec.stripe_width * p_k * rng.uniform(1 - 0.5 * irr, 1 + 0.5 * irr, len(sk_j))
-    # stripes run a little past the striated strip and are cut by it, as the
-    # border of the contact patch cuts them (no round line caps at the ends)
-    lines = _straight_stripes(
-        idx_w, sk_j, th_k, w_k, sign_out, spec.extent, nvx, inset=-(0.5 * widths_k + 2 * px)
-    )
-    offs = _straight_stripes.last_v
-    amp = rng.uniform(1 - 0.5 * irr, 1 + 0.5 * irr, len(sk_j)) * np.interp(sk_j, s, gain_s)
-    dark = []
-    for kk, vo in enumerate(offs):
-        frac = np.clip((vo + 0.5 * w_k[kk]) / w_k[kk], 0.0, 1.0)
-        fade = spec.inner_fade + (1.0 - spec.inner_fade) * frac
-        patch = rng.uniform(1.0 - irr, 1.0, nvx) * (rng.random(nvx) > irr / 3)
-        dark.append(np.clip(spec.stripe_darkness * amp[kk] * fade * patch, 0.0, 0.95))
-        if irr > 0:  # wobble of the inner vertices, along the mark
-            t_k = (
-                np.interp(sk_j[kk], idx_w.s, idx_w.t[:, 0]),
-                np.interp(sk_j[kk], idx_w.s, idx_w.t[:, 1]),
-            )
-            wob = rng.normal(0.0, 0.04 * irr * p_k[kk], nvx)
-            wob[[0, -1]] = 0.0
-            lines[kk] = lines[kk] + wob[:, None] * np.array(t_k)[None, :]
-    lines = [ln + geo.origin for ln in lines]
-    stripe_layer = rasterise_polylines(canvas, lines, widths_k, dark, soft=0.15 * p_k.mean())
+    lines = []
+    if len(sk_j):  # a locked wheel prints none
+        # stripes run a little past the striated strip and are cut by it, as the
+        # border of the contact patch cuts them (no round line caps at the ends)
+        lines = _straight_stripes(
+            idx_w, sk_j, th_k, w_k, sign_out, spec.extent, nvx, inset=-(0.5 * widths_k + 2 * px)
+        )
+        offs = _straight_stripes.last_v
+        amp = rng.uniform(1 - 0.5 * irr, 1 + 0.5 * irr, len(sk_j)) * np.interp(sk_j, s, gain_s)
+        dark = []
+        for kk, vo in enumerate(offs):
+            frac = np.clip((vo + 0.5 * w_k[kk]) / w_k[kk], 0.0, 1.0)
+            fade = spec.inner_fade + (1.0 - spec.inner_fade) * frac
+            patch = rng.uniform(1.0 - irr, 1.0, nvx) * (rng.random(nvx) > irr / 3)
+            dark.append(np.clip(spec.stripe_darkness * amp[kk] * fade * patch, 0.0, 0.95))
+            if irr > 0:  # wobble of the inner vertices, along the mark
+                t_k = (
+                    np.interp(sk_j[kk], idx_w.s, idx_w.t[:, 0]),
+                    np.interp(sk_j[kk], idx_w.s, idx_w.t[:, 1]),
+                )
+                wob = rng.normal(0.0, 0.04 * irr * p_k[kk], nvx)
+                wob[[0, -1]] = 0.0
+                lines[kk] = lines[kk] + wob[:, None] * np.array(t_k)[None, :]
+        lines = [ln + geo.origin for ln in lines]
+        stripe_layer = rasterise_polylines(canvas, lines, widths_k, dark, soft=0.15 * p_k.mean())
 
-    def outer(sq):
-        return 0.5 * np.interp(sq, s, width)
+        def outer(sq):
+            return 0.5 * np.interp(sq, s, width)
 
-    def inner(sq):
-        return 0.5 * np.interp(sq, s, width) - spec.extent * np.interp(sq, s, width)
+        def inner(sq):
+            return 0.5 * np.interp(sq, s, width) - spec.extent * np.interp(sq, s, width)
 
-    if sign_out > 0:  # outside on the left
-        strip = band_layer(canvas, world, outer, inner)
-    else:
-        strip = band_layer(canvas, world, lambda sq: -inner(sq), lambda sq: -outer(sq))
-    _composite(canvas, stripe_layer * strip, None)
+        if sign_out > 0:  # outside on the left
+            strip = band_layer(canvas, world, outer, inner)
+        else:
+            strip = band_layer(canvas, world, lambda sq: -inner(sq), lambda sq: -outer(sq))
+        _composite(canvas, stripe_layer * strip, None)
     # lighting and shadows
     shadows = []
     for _ in range(spec.shadows):
