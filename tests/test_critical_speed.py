@@ -11,8 +11,8 @@ FT, INCH = 0.3048, 0.0254
 
 
 def test_eq1_hand_computed():
-    # mu = 0.8, r = 50 m, g = 9.81: v = sqrt(392.4) = 19.80909 m/s
-    assert float(csf.critical_speed(0.8, 50.0)) == pytest.approx(19.80909, abs=1e-5)
+    # mu = 0.8, r = 50 m, standard gravity g = 9.80665: v = sqrt(392.266) = 19.80571 m/s
+    assert float(csf.critical_speed(0.8, 50.0)) == pytest.approx(19.80571, abs=1e-5)
     # paper's g = 9.8: sqrt(0.8*9.8*50) = sqrt(392) = 19.79899
     assert float(csf.critical_speed(0.8, 50.0, g=9.8)) == pytest.approx(19.79899, abs=1e-5)
 
@@ -65,7 +65,7 @@ def test_speed_from_polyline_20m_chord():
     # the segment's interpolated end points sit on 0.2 m polyline chords, whose
     # sagitta 0.2^2/(8 r) = 8e-5 m bounds how far the fit can move
     assert est.radius == pytest.approx(r, rel=1e-4)
-    assert est.speed == pytest.approx(math.sqrt(0.8 * 9.81 * r), rel=1e-4)
+    assert est.speed == pytest.approx(math.sqrt(0.8 * 9.80665 * r), rel=1e-4)
     seg = csf.chord_segment(pts, 20.0, 5.0)
     length = np.hypot(*np.diff(seg, axis=0).T).sum()
     assert length == pytest.approx(20.0, rel=1e-3)
@@ -93,6 +93,9 @@ def test_bad_input_raises(call):
 # ---------------------------------------------------------------------------
 
 
+G = csf.G_DEFAULT  # standard gravity, yawkit.constants
+
+
 def _arc(r=30.0, length=15.0, n=151):
     ang = np.linspace(0.0, length / r, n)
     return np.column_stack([540_000.0 + r * np.sin(ang), 5_550_000.0 + r - r * np.cos(ang)])
@@ -102,7 +105,7 @@ def test_interval_mu_alone_closed_form():
     # eq. (1): v = sqrt(mu g r) => dv/v = dmu/(2 mu) when nothing else is uncertain
     r, mu, mu_sd = 30.0, 0.8, 0.06
     est = csf.speed_at_mark_start(_arc(r), mu, mu_sd, 10.0, method=csf.NO_METHOD_SCATTER)
-    assert est.speed == pytest.approx(math.sqrt(mu * 9.81 * r), rel=1e-5)
+    assert est.speed == pytest.approx(math.sqrt(mu * G * r), rel=1e-5)
     assert est.sd / est.speed == pytest.approx(mu_sd / (2 * mu), rel=1e-3)
     assert est.lo95 == pytest.approx(est.speed * (1 - 1.959964 * mu_sd / (2 * mu)), rel=1e-4)
 
@@ -111,8 +114,8 @@ def test_interval_applies_the_literature_bias_and_scatter():
     # Amirault & MacInnis (SAE 2009-01-0103): actual / CSF = 1.041, SD 6.3 %
     r, mu = 30.0, 0.8
     est = csf.speed_at_mark_start(_arc(r), mu, 0.0, 10.0)
-    assert est.csf_speed == pytest.approx(math.sqrt(mu * 9.81 * r), rel=1e-5)
-    assert est.speed == pytest.approx(1.041 * math.sqrt(mu * 9.81 * r), rel=1e-5)
+    assert est.csf_speed == pytest.approx(math.sqrt(mu * G * r), rel=1e-5)
+    assert est.speed == pytest.approx(1.041 * math.sqrt(mu * G * r), rel=1e-5)
     assert est.sd / est.speed == pytest.approx(0.063, rel=1e-3)
     # with mu_sd too the terms add in quadrature
     est2 = csf.speed_at_mark_start(_arc(r), mu, 0.08, 10.0)
@@ -125,7 +128,7 @@ def test_lateral_share_of_friction_from_theta():
     theta = np.full(50, np.radians(60.0))
     est = csf.speed_at_mark_start(_arc(r), mu, 0.0, 10.0, theta, csf.NO_METHOD_SCATTER)
     assert est.lateral_share == pytest.approx(math.sin(math.radians(60.0)))
-    assert est.speed == pytest.approx(math.sqrt(mu * 9.81 * r * math.sin(math.radians(60))))
+    assert est.speed == pytest.approx(math.sqrt(mu * G * r * math.sin(math.radians(60))))
     # a free-rolling wheel at alpha = 5 deg: share cos(5 deg)
     assert csf.lateral_share(np.radians([85.0, np.nan])) == pytest.approx(math.cos(0.0872665))
     assert csf.lateral_share(np.array([np.nan])) == 1.0
