@@ -3,7 +3,8 @@
 Steps (each a plain function of its inputs, callable alone from a notebook):
 
 1. :func:`measure_marks` - theta(s), S(s) along every clicked mark (``yawkit.measure``);
-2. :func:`invert_marks` - alpha, phi, s_x, s_y per station (eqs. 9-12, ``yawkit.slip``);
+2. :func:`invert_marks` - alpha, phi, s_x, s_y per station (eqs. 9-12, ``yawkit.slip``),
+   with the reason in words and the sensitivity to T; :func:`slip_summary` per mark;
 3. :func:`critical_speeds` - eq. (1) from a circle fitted to each measured mark;
 4. :func:`simulate_case` - the vehicle on TMeasy tires (``yawkit.vehicle``);
 5. :func:`deposit_case` - the striations of Section 5 (``yawkit.marks``);
@@ -19,7 +20,6 @@ the simulation too. It holds no algorithm of its own.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -181,41 +181,130 @@ def invert_marks(
             m.tread_pitch_sd,
             "auto",
             imprint_scale,
+            t.reason.to_numpy(),
         )
         out[m.wheel] = pd.concat([t, slips], axis=1)
     return out
 
 
-def critical_speeds(measured: dict, cf: CaseFile, mu: float, mu_sd: float) -> pd.DataFrame:
-    """Step 3: critical-speed estimate per mark, eq. (1), from a circle fit.
+def slip_summary(inverted: dict) -> pd.DataFrame:
+    """Per mark: how many stations were measured and inverted, out of how many.
 
-    The circle is fitted to the measured centreline stations over
-    ``cf.csf_chord`` metres from the start of the mark (or the whole mark
-    when it is shorter).
+    Returns
+    -------
+    DataFrame
+        ``wheel, stations, measured, inverted, inverted_text`` ("n of N"),
+        ``ambiguous`` (both branches fit), ``ill_conditioned`` (T -+ 3 % flips
+        the branch or moves alpha by > 5 deg), ``braking, driving`` (stations
+        per branch) and ``main_reason`` (the commonest reason, in words, for
+        the stations not inverted).
     """
-    from yawkit.critical_speed import speed_from_polyline
-
     rows = []
+    for wheel, t in inverted.items():
+        ok = np.isfinite(t.alpha_deg.to_numpy(float))
+        failed = t.reason_text[~ok] if "reason_text" in t else t.slip_reason[~ok]
+        # quote the reason without its station-specific numbers
+        main = failed.str.replace(r" = [0-9.]+ ", " ", regex=True).mode()
+        rows.append(
+            {
+                "wheel": wheel,
+                "stations": len(t),
+                "measured": int(np.isfinite(t.theta_deg.to_numpy(float)).sum()),
+                "inverted": int(ok.sum()),
+                "inverted_text": f"{int(ok.sum())} of {len(t)}",
+                "ambiguous": int((t.branch_ambiguous & ok).sum()),
+                "ill_conditioned": int(t.get("ill_conditioned", pd.Series(False)).sum()),
+                "braking": int((t.branch == "braking").sum()),
+                "driving": int((t.branch == "driving").sum()),
+                "main_reason": str(main.iloc[0]) if len(main) else "",
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def pitch_sensitivity(
+    inverted: dict, cf: CaseFile, tread_pitch: float, scales: dict[str, float] | None = None
+) -> dict:
+    """Per mark: alpha and s_x for T -+ its SD and -+ 3 % (:func:`yawkit.slip.sensitivity_summary`).
+
+    Returns
+    -------
+    dict of str -> DataFrame
+    """
+    from yawkit.slip import sensitivity_summary
+
+    out = {}
+    for m in cf.marks:
+        t = inverted[m.wheel]
+        out[m.wheel] = sensitivity_summary(
+            np.radians(t.theta_deg.to_numpy(float)),
+            t.S_m.to_numpy(float),
+            m.tread_pitch_or(tread_pitch),
+            m.tread_pitch_sd,
+            1.0 if scales is None else scales[m.wheel],
+        )
+    return out
+
+
+def critical_speeds(measured: dict, cf: CaseFile, mu: float, mu_sd: float) -> pd.DataFrame:
+    """Step 3: the speed at the start of each mark and of the car, eq. (1), with 95 % intervals.
+
+    Per mark :func:`yawkit.critical_speed.speed_at_mark_start`: a circle fitted
+    to the measured centreline stations over ``cf.csf_chord`` metres from the
+    start of the mark (the whole mark when shorter), the lateral share of the
+    friction from the measured theta inside the chord, and the bias and
+    scatter of Amirault & MacInnis (SAE 2009-01-0103). The last row, wheel
+    ``"all"``, combines the marks by
+    :func:`yawkit.critical_speed.combine_mark_speeds` (shared mu and method
+    terms are not shrunk).
+
+    Returns
+    -------
+    DataFrame
+        One row per mark and one ``"all"`` row: ``wheel, chord_m, radius_m,
+        radius_m_sd, csf_speed_km_h, lateral_share, speed_km_h, speed_km_h_sd,
+        speed_km_h_lo95, speed_km_h_hi95, speed_m_s, speed_m_s_sd``, the
+        relative SD of each term in % (``*_sd_pct``) and ``reason`` ("" when
+        estimated). ``DataFrame.attrs["sentence"]`` says what the interval
+        includes.
+    """
+    from yawkit import critical_speed as csf
+
+    method = csf.AMIRAULT_MACINNIS_2009
+    rows, good = [], []
     for wheel, res in measured.items():
-        xy = res.table[["x_m", "y_m"]].to_numpy(float)
+        t = res.table
+        xy = t[["x_m", "y_m"]].to_numpy(float)
         # the polyline through the stations is a little shorter than the arc
         length = float(np.hypot(*np.diff(xy, axis=0).T).sum())
         chord = min(cf.csf_chord, length)
+        inside = t.s_m.to_numpy(float) <= chord + 1e-9
+        theta = np.radians(t.theta_deg.to_numpy(float)[inside])
         try:
-            est = speed_from_polyline(xy, mu, mu_sd, chord_length=chord)
-            rows.append({"wheel": wheel, "chord_m": chord, **est.to_dict(), "reason": ""})
+            est = csf.speed_at_mark_start(xy, mu, mu_sd, chord, theta, method)
+            fit = csf.fit_circle(csf.chord_segment(xy, chord, 0.0))
         except ValueError as exc:
-            rows.append(
-                {
-                    "wheel": wheel,
-                    "chord_m": chord,
-                    "radius_m": math.nan,
-                    "speed_m_s": math.nan,
-                    "speed_km_h": math.nan,
-                    "reason": str(exc),
-                }
-            )
-    return pd.DataFrame(rows)
+            rows.append({"wheel": wheel, "chord_m": chord, "reason": str(exc)})
+            continue
+        good.append(est)
+        rows.append(
+            {"wheel": wheel, "chord_m": chord, "radius_m_sd": fit.radius_sd, **_speed_row(est)}
+        )
+    if good:
+        rows.append({"wheel": "all", **_speed_row(csf.combine_mark_speeds(good))})
+    df = pd.DataFrame(rows)
+    if "reason" not in df:
+        df["reason"] = ""
+    df["reason"] = df["reason"].fillna("")
+    df.attrs["sentence"] = csf.interval_sentence(mu, mu_sd, method)
+    return df
+
+
+def _speed_row(est) -> dict:
+    d = est.to_dict()
+    d["speed_m_s"], d["speed_m_s_sd"] = est.speed, est.sd
+    d["reason"] = ""
+    return d
 
 
 def simulate_case(sim_case, settings: Settings, model: str, progress: Progress = _quiet):
@@ -365,6 +454,14 @@ class CaseAnalysis:
             (T,),
             lambda: invert_marks(self.measurements(), self.file, T, self.imprint_scales),
         )
+
+    def slip_summary(self) -> pd.DataFrame:
+        """Per mark: stations inverted out of the total, ambiguous, ill-conditioned, why not."""
+        return slip_summary(self.slips())
+
+    def pitch_sensitivity(self) -> dict:
+        """Per mark: how alpha and s_x move with T -+ its SD and -+ 3 %."""
+        return pitch_sensitivity(self.slips(), self.file, self.tread_pitch, self.imprint_scales)
 
     def critical_speed(self) -> pd.DataFrame:
         mu = self.settings.mu
