@@ -58,13 +58,15 @@ import cv2
 import numpy as np
 import pandas as pd
 
+from yawkit.case_file import load_case
+from yawkit.constants import KMH, WHEELS
 from yawkit.imaging.render_marks import Confusers, render_scene
 from yawkit.io.georef import write_world_file
 from yawkit.io.tomlio import load_toml
 from yawkit.marks import deposit_marks
 from yawkit.marks.compare import project_onto_polyline, simulated_at_stations
 from yawkit.marks.tread import Tread, repeating_pitches
-from yawkit.vehicle import load_case, simulate
+from yawkit.vehicle import simulate
 
 HERE = Path(__file__).resolve().parent
 VEHICLE_SOURCE = "data/vehicles/vw_passat_b5_2003.toml"
@@ -144,7 +146,7 @@ scales it), so the heavily loaded outer wheels never reach 95 % of mu F_z. At 80
 four wheels mark (t ~ 1.1-4.6 s), as they do on the road.""",
         truth_v0_km_h=54.0,
         photo_t_range=(1.0, 2.75),
-        frame=("FL", "FR", "RL", "RR"),
+        frame=WHEELS,
         pixel_size=0.004,
         rotation_deg=4.0,
         jpeg_quality=85,
@@ -290,7 +292,7 @@ The truth theta, S, alpha and s_x at 0.1 m stations along each clicked mark are 
 
 
 def case_toml(sample: Sample, truth_tread: Tread, case_tread: Tread, wheels) -> str:
-    """The text of a case file (schema: yawkit.io.case_file)."""
+    """The text of a case file (schema: yawkit.contracts.schema.CaseSchema)."""
     out = [
         _comment(sample.story),
         "#",
@@ -426,7 +428,7 @@ def truth_run(sample: Sample, case, truth_tread: Tread):
     run : SimResult
     marks : MarkSet
     """
-    man = dataclasses.replace(case.maneuver, v0=sample.truth_v0_km_h / 3.6)
+    man = dataclasses.replace(case.maneuver, v0=sample.truth_v0_km_h / KMH)
     run = simulate(case.vehicle, case.tire, man, "full", case.dt_out)
     return run, deposit_marks(run.wheels, truth_tread, p_percent=sample.p_percent)
 

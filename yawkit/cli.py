@@ -11,11 +11,14 @@ import argparse
 import json
 import math
 import sys
+import warnings
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import numpy as np
 
 from yawkit import __version__
+from yawkit.constants import KMH, G
 
 
 class UsageError(Exception):
@@ -52,6 +55,21 @@ def _nonneg(name: str) -> Callable[[str], float]:
     return check
 
 
+def _pitch(name: str) -> Callable[[str], float]:
+    """A pitch in metres; 32.65 (millimetres) gets a clear one-line error."""
+    parse = _finite(name)
+
+    def check(text: str) -> float:
+        from yawkit.slip import check_pitch_metres
+
+        try:
+            return check_pitch_metres(parse(text), name)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    return check
+
+
 def _json_value(x):
     """JSON-safe scalar: NaN and inf become null, numpy scalars become floats."""
     if isinstance(x, (np.floating, float)):
@@ -77,6 +95,52 @@ def _pm(value, sd, fmt: str) -> str:
     return f"{format(value, fmt)} ± {format(sd, fmt)}"
 
 
+def _add_overwrite(p) -> None:
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="allow writing into an existing non-empty folder that yawkit did not make",
+    )
+
+
+class _Progress:
+    """A tqdm bar on stderr fed by the domain's ``progress(stage, fraction)`` callback.
+
+    Shown only when stderr is a terminal; the domain itself never prints.
+    """
+
+    def __init__(self, command: str, enabled: bool = True):
+        from tqdm import tqdm
+
+        self._bar = tqdm(
+            total=100,
+            desc=f"yawkit {command}",
+            file=sys.stderr,
+            disable=not (enabled and sys.stderr.isatty()),
+            leave=False,
+            bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {elapsed}",
+        )
+        self._command = command
+
+    def __call__(self, stage: str, fraction: float) -> None:
+        self._bar.set_description_str(f"yawkit {self._command}: {stage}", refresh=False)
+        self._bar.n = round(100 * min(max(float(fraction), 0.0), 1.0))
+        self._bar.refresh()
+
+    def message(self, text: str) -> None:
+        """A step message from the case workflow (stage without a fraction)."""
+        self(text, self._bar.n / 100)
+
+    def close(self) -> None:
+        self._bar.close()
+
+    def __enter__(self) -> _Progress:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
 # ---------------------------------------------------------------------------
 # yawkit slip
 # ---------------------------------------------------------------------------
@@ -100,13 +164,13 @@ def _add_slip(sub) -> None:
     )
     p.add_argument(
         "--mark-pitch",
-        type=_finite("--mark-pitch"),
+        type=_pitch("--mark-pitch"),
         required=True,
         help="striation pitch S along the mark [m]",
     )
     p.add_argument(
         "--tread-pitch",
-        type=_finite("--tread-pitch"),
+        type=_pitch("--tread-pitch"),
         required=True,
         help="tread shoulder block pitch T on the tire [m]",
     )
@@ -234,7 +298,7 @@ def _add_csf(sub) -> None:
         help="middle ordinate M [m] (with --chord)",
     )
     p.add_argument("--mu", type=_finite("--mu"), required=True, help="friction coefficient [-]")
-    p.add_argument("--g", type=_finite("--g"), default=9.81, help="gravity [m/s^2] (9.81)")
+    p.add_argument("--g", type=_finite("--g"), default=G, help=f"gravity [m/s^2] ({G})")
     p.add_argument("--sd-chord", type=_nonneg("--sd-chord"), default=0.0)
     p.add_argument("--sd-middle-ordinate", type=_nonneg("--sd-middle-ordinate"), default=0.0)
     p.add_argument("--sd-mu", type=_nonneg("--sd-mu"), default=0.0)
@@ -283,7 +347,7 @@ def _run_csf(args) -> None:
     lines = [
         f"radius [m]    {_pm(est.radius, est.radius_sd, '.2f')}",
         f"speed [m/s]   {_pm(est.speed, est.speed_sd, '.2f')}",
-        f"speed [km/h]  {_pm(est.speed_km_h, est.speed_sd * 3.6, '.1f')}",
+        f"speed [km/h]  {_pm(est.speed_km_h, est.speed_sd * KMH, '.1f')}",
     ]
     _emit(out, args.json, lines)
 
@@ -326,6 +390,7 @@ def _add_marks(sub) -> None:
         help="friction coefficient for eq. (18) [-] (default: the WheelTrack's mu column)",
     )
     p.add_argument("--out", required=True, help="output folder (created if missing)")
+    _add_overwrite(p)
     p.add_argument("--photo", help="orthophoto of the real marks, for DIR/overlay.png")
     p.add_argument("--world", help="world file of --photo (.jgw, .pgw, .tfw, .wld)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -333,36 +398,34 @@ def _add_marks(sub) -> None:
 
 
 def _run_marks(args) -> None:
-    from pathlib import Path
-
     from yawkit.io.dxf import write_markset_dxf
     from yawkit.io.markset_csv import read_wheeltrack_csv, write_striations_csv
+    from yawkit.io.output import Outputs
     from yawkit.io.tomlio import load_toml
     from yawkit.marks import deposit_marks, tread_from_mapping
 
     if (args.photo is None) != (args.world is None):
         raise UsageError("--photo and --world go together")
-    try:
+    final = Path(args.out) if args.out else None
+    with Outputs([args.wheels, args.tire, args.photo, args.world], args.overwrite) as outs:
+        out = outs.folder(args.out, "--out")
         tread = tread_from_mapping(load_toml(args.tire), source=args.tire)
         track = read_wheeltrack_csv(args.wheels)
-        marks = deposit_marks(track, tread, p_percent=args.p_percent, mu=args.mu)
-        out = Path(args.out)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ValueError(f"{out}: cannot create the output folder ({exc})") from None
-        files = [str(write_markset_dxf(marks, out / "marks.dxf"))]
-        files.append(str(write_striations_csv(marks, out / "striations.csv")))
-        if args.photo is not None:
+        image = georef = None
+        if args.photo is not None:  # read before anything is written
             from yawkit.io.georef import read_world_file
             from yawkit.io.images import read_image
-            from yawkit.io.overlay import overlay_png
 
             georef = read_world_file(args.world)
             image = read_image(args.photo, grey=False)
-            files.append(str(overlay_png(marks, image, georef, out / "overlay.png")))
-    except (ValueError, OSError) as exc:
-        raise UsageError(str(exc)) from None
+        marks = deposit_marks(track, tread, p_percent=args.p_percent, mu=args.mu)
+        files = [write_markset_dxf(marks, out / "marks.dxf")]
+        files.append(write_striations_csv(marks, out / "striations.csv"))
+        if image is not None:
+            from yawkit.io.overlay import overlay_png
+
+            files.append(overlay_png(marks, image, georef, out / "overlay.png"))
+    files = [str(final / Path(f).relative_to(out)) for f in files]
     summary = marks.summary()
     result = {
         "p_percent": args.p_percent,
@@ -391,30 +454,41 @@ def _add_simulate(sub) -> None:
         help="simulate a case (vehicle on TMeasy tires) and write body.csv and wheels.csv",
         description=(
             "Run the full 3D vehicle model (or the fast planar one) on the maneuver of a "
-            "case file and write DIR/body.csv (body motion, SI units and radians) and "
-            "DIR/wheels.csv (the WheelTrack for the mark model)."
+            "case file and write DIR/body.csv (body motion, SI units and radians), "
+            "DIR/wheels.csv (the WheelTrack for the mark model) and DIR/trajectory.csv "
+            "(the CG path for PC-Crash or Virtual CRASH: t_s, x_m, y_m, heading_deg, "
+            "speed_km_h, yaw_rate_deg_s, ...; see yawkit.io.trajectory)."
         ),
     )
     p.add_argument("case", help="case TOML file with [vehicle], [tire], [maneuver], [road]")
     p.add_argument("--out", required=True, help="output folder")
+    _add_overwrite(p)
     p.add_argument("--model", choices=("full", "fast"), default="full", help="model (full)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_simulate)
 
 
 def _run_simulate(args) -> None:
-    from yawkit.vehicle.simulate import run_case
+    from yawkit.case_file import run_case
+    from yawkit.io.output import Outputs, case_inputs
+    from yawkit.io.trajectory import write_trajectory_csv
 
-    try:
-        run = run_case(args.case, args.model, progress=not args.json)
-        body_csv, wheels_csv = run.to_csv(args.out)
-    except (ValueError, OSError, RuntimeError) as exc:
-        raise UsageError(str(exc)) from None
+    final = Path(args.out) if args.out else None
+    with (
+        Outputs(case_inputs(args.case), args.overwrite) as outs,
+        _Progress("simulate", not args.json) as bar,
+    ):
+        out = outs.folder(args.out, "--out")
+        run = run_case(args.case, args.model, progress=bar)
+        body_csv, wheels_csv = run.to_csv(out)
+        traj_csv = write_trajectory_csv(run.body, out / "trajectory.csv")
+    body_csv, wheels_csv = final / body_csv.name, final / wheels_csv.name
+    traj_csv = final / traj_csv.name
     s = run.summary()
     out = {
         "model": s["model"],
         "initial_speed": s["initial_speed"],
-        "initial_speed_km_h": s["initial_speed"] * 3.6,
+        "initial_speed_km_h": s["initial_speed"] * KMH,
         "final_yaw_deg": math.degrees(s["final_yaw"]),
         "yaw_change_deg": math.degrees(s["yaw_change"]),
         "travel_distance": s["travel_distance"],
@@ -423,15 +497,17 @@ def _run_simulate(args) -> None:
         "final_speed": s["final_speed"],
         "body_csv": str(body_csv),
         "wheels_csv": str(wheels_csv),
+        "trajectory_csv": str(traj_csv),
     }
     end = "yaw at rest" if s["at_rest"] else "yaw at t_end"
     lines = [
         f"model            {s['model']}",
-        f"initial speed    {s['initial_speed']:.2f} m/s ({s['initial_speed'] * 3.6:.1f} km/h)",
+        f"initial speed    {s['initial_speed']:.2f} m/s ({s['initial_speed'] * KMH:.1f} km/h)",
         f"{end:17s}{out['final_yaw_deg']:.1f} deg" + ("" if s["at_rest"] else " (not at rest)"),
         f"travel distance  {s['travel_distance']:.2f} m",
         f"duration         {s['duration']:.3f} s",
         f"wrote            {body_csv}, {wheels_csv}",
+        f"                 {traj_csv} (CG path for PC-Crash / Virtual CRASH)",
     ]
     _emit(out, args.json, lines)
 
@@ -494,8 +570,12 @@ def _add_measure(sub) -> None:
             "that cannot be measured stay with NaN and a reason."
         ),
     )
-    p.add_argument("image", help="orthophoto (JPEG, PNG or TIFF; EXIF orientation ignored)")
-    geo = p.add_mutually_exclusive_group(required=True)
+    p.add_argument(
+        "image",
+        help="orthophoto: a GeoTIFF (its georeference and CRS are used), or JPEG/PNG/TIFF "
+        "with --world or --scale-points (EXIF orientation ignored)",
+    )
+    geo = p.add_mutually_exclusive_group()
     geo.add_argument("--world", help="world file (.jgw/.pgw/.tfw/.wld)")
     geo.add_argument(
         "--scale-points", help="CSV col,row,distance_m: two image points a known distance apart"
@@ -503,8 +583,10 @@ def _add_measure(sub) -> None:
     p.add_argument(
         "--centerline",
         required=True,
-        help="CSV of x,y world points [m] along the mark in the direction of travel",
+        help="the mark's clicked centreline in the direction of travel: CSV x,y [m] "
+        "(or col,row with --pixels; ',' or ';' separated), GeoJSON LineString or DXF polyline",
     )
+    p.add_argument("--layer", help="DXF layer of the centreline polyline")
     p.add_argument(
         "--pixels", action="store_true", help="the centreline CSV holds pixel col,row instead"
     )
@@ -514,16 +596,30 @@ def _add_measure(sub) -> None:
         help="direction of the curve (default: inferred from the curvature)",
     )
     p.add_argument(
-        "--tread-pitch", type=_finite("--tread-pitch"), help="tread shoulder block pitch T [m]"
+        "--tread-pitch", type=_pitch("--tread-pitch"), help="tread shoulder block pitch T [m]"
     )
     p.add_argument(
         "--sd-tread-pitch", type=_nonneg("--sd-tread-pitch"), default=0.0, help="SD of T [m]"
+    )
+    p.add_argument(
+        "--imprint-scale",
+        type=_finite("--imprint-scale"),
+        default=1.0,
+        help=(
+            "imprint pitch / T (yawkit.marks.imprint_scale(Fz, r0, c_R); the case report "
+            "applies it at each wheel's static load); default 1: the paper's eq. (11)"
+        ),
     )
     p.add_argument(
         "--branch",
         choices=("auto", "braking", "driving"),
         default="auto",
         help="branch of eq. (11) (auto: the valid one; braking where both are)",
+    )
+    p.add_argument(
+        "--reverse",
+        action="store_true",
+        help="the centreline's points run against the direction of travel: reverse them",
     )
     p.add_argument("--step", type=_finite("--step"), default=0.1, help="station step [m] (0.1)")
     p.add_argument("--out", required=True, help="result CSV, one row per station")
@@ -532,61 +628,67 @@ def _add_measure(sub) -> None:
     p.set_defaults(func=_run_measure)
 
 
-def _measure_progress():
-    """A one-line progress counter on stderr when it is a terminal, else None."""
-    if not sys.stderr.isatty():
-        return None
-
-    def show(stage: str, frac: float) -> None:
-        print(f"\ryawkit measure: {stage:12s} {100 * frac:3.0f} %", end="", file=sys.stderr)
-        if stage == "done":
-            print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
-
-    return show
-
-
 def _run_measure(args) -> None:
-    from pathlib import Path
-
     from yawkit.imaging.measure import measure
+    from yawkit.io.centerlines import read_centerline
     from yawkit.io.georef import read_scale_points, read_world_file
+    from yawkit.io.output import Outputs
+    from yawkit.io.raster import FORMAT_NAMES, open_raster
 
     if args.step <= 0:
         raise UsageError(f"--step must be positive, got {args.step}")
-    if args.tread_pitch is not None and args.tread_pitch <= 0:
-        raise UsageError(f"--tread-pitch must be positive, got {args.tread_pitch}")
-    progress = _measure_progress()
-    try:
+    if not args.imprint_scale > 0:
+        raise UsageError(f"--imprint-scale must be positive, got {args.imprint_scale}")
+    inputs = [args.image, args.world, args.scale_points, args.centerline]
+    with Outputs(inputs) as outs, _Progress("measure", not args.json) as bar:
+        out_tmp = outs.file(args.out, "--out")
+        plot_tmp = outs.file(args.plot, "--plot") if args.plot is not None else None
+        src = open_raster(args.image)
         if args.world is not None:
             geo = read_world_file(args.world)
-        else:
+        elif args.scale_points is not None:
             geo = read_scale_points(args.scale_points)
+        elif src.georef is not None:
+            geo = src.georef
+        else:
+            raise UsageError(
+                f"{args.image}: a {FORMAT_NAMES[src.kind]} image without an embedded "
+                "georeference: give --world or --scale-points"
+            )
+        # read here for the CRS check and the DXF layer; measure sees the points
+        pts = read_centerline(args.centerline, args.pixels, crs=src.crs, layer=args.layer)
         res = measure(
-            args.image,
+            src,
             geo,
-            args.centerline,
+            pts,
             turn=args.turn,
             tread_pitch=args.tread_pitch,
             tread_pitch_sd=args.sd_tread_pitch,
             branch=args.branch,
+            imprint_scale=args.imprint_scale,
             step=args.step,
             pixels=args.pixels,
-            progress=progress,
+            reverse=args.reverse,
+            progress=bar,
+            centerline_name=args.centerline,
         )
-    except ValueError as exc:
-        if progress is not None:
-            print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
-        raise UsageError(str(exc)) from None
-    tb = res.table
-    try:
-        tb.to_csv(args.out, index=False)
-    except OSError as exc:
-        raise UsageError(f"{args.out}: cannot write the result ({exc})") from None
-    if args.plot:
+        src.close()
+        tb = res.table
+        if not (tb["reason"] == "").any():
+            counts = tb["reason"].value_counts()
+            raise UsageError(
+                f"{args.image}: no striations measurable along the mark (too faint?): "
+                f"{counts.index[0]} at {counts.iloc[0]} of {len(tb)} stations; nothing written"
+            )
         try:
-            res.plot(args.plot)
-        except (OSError, ValueError) as exc:
-            raise UsageError(f"{args.plot}: cannot write the figure ({exc})") from None
+            tb.to_csv(out_tmp, index=False)
+        except OSError as exc:
+            raise UsageError(f"{args.out}: cannot write the result ({exc})") from None
+        if plot_tmp is not None:
+            try:
+                res.plot(plot_tmp)
+            except (OSError, ValueError) as exc:
+                raise UsageError(f"{args.plot}: cannot write the figure ({exc})") from None
     m = tb[tb["reason"] == ""]
     fit = res.centerline
     kappa = float(np.mean(fit.curve.curvature(np.linspace(0, fit.curve.length, 200))))
@@ -601,6 +703,8 @@ def _run_measure(args) -> None:
         "mean_radius": 1.0 / abs(kappa) if kappa else math.inf,
         "turn": res.turn,
         "turn_inferred": res.turn_inferred,
+        "reversed": bool(args.reverse),
+        "crs": src.crs,
         "theta_deg_median": float(m["theta_deg"].median()) if len(m) else math.nan,
         "S_median": float(m["S_m"].median()) if len(m) else math.nan,
         "theta_sd_deg_median": float(m["theta_sd_deg"].median()) if len(m) else math.nan,
@@ -610,8 +714,16 @@ def _run_measure(args) -> None:
         out["alpha_deg_median"] = float(m["alpha_deg"].median()) if len(m) else math.nan
         out["s_x_median"] = float(m["s_x"].median()) if len(m) else math.nan
         out["branch_ambiguous_stations"] = int(m["branch_ambiguous"].sum())
+        inverted = np.isfinite(tb["alpha_deg"].to_numpy(float))
+        out["imprint_scale"] = args.imprint_scale
+        out["inverted"] = int(inverted.sum())
+        out["ill_conditioned_stations"] = int(tb["ill_conditioned"].sum())
+        failed = tb["reason_text"][~inverted & (tb["reason"] == "")]
+        out["not_inverted_reason"] = str(failed.mode().iloc[0]) if len(failed) else ""
     turn_note = " (inferred from the curvature)" if res.turn_inferred else ""
     lines = [
+        f"photo          {args.image} ({res.georef.pixel_size * 1e3:.2f} mm/px, "
+        f"CRS {src.crs or 'not stated'})",
         f"mark           {fit.curve.length:.2f} m long, {1000 * fit.width:.0f} mm wide, "
         f"radius {out['mean_radius']:.1f} m, turn {res.turn}{turn_note}",
         f"stations       {len(m)} of {len(tb)} measured ({100 * out['coverage']:.0f} %)",
@@ -627,6 +739,14 @@ def _run_measure(args) -> None:
             f"alpha [deg]    median {out['alpha_deg_median']:.2f}   "
             f"s_x median {out['s_x_median']:.3f}"
         )
+        lines.append(
+            f"inverted       {out['inverted']} of {len(tb)} stations "
+            f"(imprint scale {args.imprint_scale:g}); "
+            f"{out['ill_conditioned_stations']} ill-conditioned (T -+ 3 % flips the branch "
+            "or moves alpha by > 5 deg)"
+        )
+        if out["not_inverted_reason"]:
+            lines.append(f"not inverted   e.g. {out['not_inverted_reason']}")
         if out["branch_ambiguous_stations"]:
             lines.append(
                 f"note: eq. (11) is ambiguous at {out['branch_ambiguous_stations']} stations "
@@ -634,11 +754,6 @@ def _run_measure(args) -> None:
             )
     lines.append(f"wrote          {args.out}" + (f", {args.plot}" if args.plot else ""))
     _emit(out, args.json, lines)
-    if len(m) == 0:
-        raise UsageError(
-            f"{args.image}: no striations measurable along the mark (too faint?); "
-            f"{args.out} holds the stations with their reasons"
-        )
 
 
 # ---------------------------------------------------------------------------
@@ -659,6 +774,7 @@ def _add_report(sub) -> None:
     )
     p.add_argument("case", help="case TOML file")
     p.add_argument("--out", required=True, help="output folder (created if missing)")
+    _add_overwrite(p)
     p.add_argument("--json", action="store_true", help="print the files written as JSON")
     p.set_defaults(func=_run_report)
 
@@ -670,34 +786,31 @@ def _add_demo(sub) -> None:
         description="Run the bundled passat_step_steer sample case end to end.",
     )
     p.add_argument("--out", default="yawkit-demo", help="output folder (./yawkit-demo)")
+    _add_overwrite(p)
     p.add_argument("--json", action="store_true", help="print the files written as JSON")
     p.set_defaults(func=_run_demo, case=None)
 
 
 def _run_report(args) -> None:
-    import time
-    from pathlib import Path
-
     from yawkit.case import CaseAnalysis
+    from yawkit.io.output import Outputs, case_inputs
     from yawkit.report.case_report import write_case_report
 
-    start = time.perf_counter()
-
-    def say(msg: str) -> None:
-        print(f"[{time.perf_counter() - start:5.1f} s] {msg}", file=sys.stderr, flush=True)
-
-    try:
-        case = CaseAnalysis(args.case, progress=say)
-        say(f"case {case.file.meta.get('id', Path(args.case).stem)}: {len(case.file.marks)} marks")
-        files = write_case_report(case, args.out)
-    except (ValueError, OSError) as exc:
-        raise UsageError(str(exc)) from None
-    say("done")
+    final = Path(args.out) if args.out else None
+    with (
+        Outputs(case_inputs(args.case), args.overwrite) as outs,
+        _Progress(args.command, not args.json) as bar,
+    ):
+        out = outs.folder(args.out, "--out")
+        case = CaseAnalysis(args.case, progress=bar.message)
+        files = write_case_report(case, out)
+    files = {k: final / Path(v).relative_to(out) for k, v in files.items()}
     if args.json:
-        print(json.dumps({k: str(v) for k, v in files.items()}, indent=2))
+        print(json.dumps({**{k: str(v) for k, v in files.items()}, "crs": case.crs}, indent=2))
     else:
         for kind, path in files.items():
             print(f"{kind:22s} {path}")
+        print(f"{'CRS':22s} {case.crs or 'none given (a local frame in metres)'}")
 
 
 def _run_demo(args) -> None:
@@ -707,8 +820,67 @@ def _run_demo(args) -> None:
     _run_report(args)
 
 
+# ---------------------------------------------------------------------------
+# yawkit init
+# ---------------------------------------------------------------------------
+
+
+def _add_init(sub) -> None:
+    p = sub.add_parser(
+        "init",
+        help="start a case: a commented case.toml for an orthophoto, ready for the clicks",
+        description=(
+            "Write DIR/case.toml with the photo's georeference (a GeoTIFF's own, a world "
+            "file beside it, --world or --scale-points) and CRS, one [[marks]] table per "
+            "wheel naming the centreline file to click, and copies of the vehicle and tire "
+            "files as DIR/vehicle.toml and DIR/tire.toml. The photo is referenced, not copied."
+        ),
+    )
+    p.add_argument("dir", help="case folder (created)")
+    p.add_argument("--photo", required=True, help="orthophoto (GeoTIFF, or JPEG/PNG/TIFF)")
+    geo = p.add_mutually_exclusive_group()
+    geo.add_argument("--world", help="world file of a photo without its own georeference")
+    geo.add_argument("--scale-points", help="CSV col,row,distance_m (two points)")
+    p.add_argument("--vehicle", help="vehicle TOML, or a built-in name (vw_passat_b5_2003)")
+    p.add_argument("--tire", help="tire TOML, or a built-in name (firestone_firehawk_195_65_r15)")
+    p.add_argument("--wheels", default="FL,FR,RL,RR", help="wheels with marks (FL,FR,RL,RR)")
+    p.add_argument("--id", help="case id (default: the folder name)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing case.toml")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_run_init)
+
+
+def _run_init(args) -> None:
+    from yawkit.io.case_file import WHEELS
+    from yawkit.io.case_init import write_case_template
+
+    wheels = tuple(w.strip().upper() for w in args.wheels.split(",") if w.strip())
+    bad = [w for w in wheels if w not in WHEELS]
+    if bad or not wheels:
+        raise UsageError(f"--wheels: give some of {','.join(WHEELS)}, got {args.wheels!r}")
+    try:
+        case = write_case_template(
+            args.dir,
+            args.photo,
+            vehicle=args.vehicle,
+            tire=args.tire,
+            world=args.world,
+            scale_points=args.scale_points,
+            wheels=wheels,
+            case_id=args.id,
+            force=args.force,
+        )
+    except (ValueError, OSError) as exc:
+        raise UsageError(str(exc)) from None
+    clicks = [str(case.parent / f"centerline_{w}.csv") for w in wheels]
+    out = {"case": str(case), "centerlines_to_click": clicks}
+    lines = [f"wrote {case}", "click the centrelines into:", *(f"  {c}" for c in clicks)]
+    _emit(out, args.json, lines)
+
+
 COMMANDS = [
     _add_demo,
+    _add_init,
     _add_report,
     _add_slip,
     _add_csf,
@@ -729,15 +901,42 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    """A message as one printable line (a file name may hold undecodable bytes)."""
+    line = " ".join(str(text).split())
+    return line.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def _run(args) -> None:
+    """Run a command, turning every input problem into a UsageError."""
+    try:
+        args.func(args)
+    except UsageError:
+        raise
+    except MemoryError:
+        raise UsageError(
+            "not enough memory for this input (an image, a station step or a time step "
+            "far too fine?); nothing written"
+        ) from None
+    except (ValueError, OSError, RuntimeError) as exc:
+        raise UsageError(str(exc)) from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``yawkit`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
-    try:
-        args.func(args)
-    except UsageError as exc:
-        print(f"yawkit {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
+        try:
+            _run(args)
+            code = 0
+        except UsageError as exc:
+            print(f"yawkit {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+            code = 2
+    for w in caught if code == 0 else ():  # a refusal stays one line
+        if issubclass(w.category, UserWarning):
+            print(f"yawkit {args.command}: warning: {_one_line(w.message)}", file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":

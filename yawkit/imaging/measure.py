@@ -23,6 +23,7 @@ north-up image (rows running south, det < 0) needs no special case.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,11 +36,27 @@ from yawkit.imaging.centerline import CenterlineFit, MarkNotFoundError, refine_c
 from yawkit.imaging.straighten import Band, straighten
 from yawkit.imaging.striations import REASONS, StriationResult, estimate_striations
 from yawkit.io.georef import Georef, read_world_file
+from yawkit.io.raster import RasterSource, open_raster
 
 if TYPE_CHECKING:  # matplotlib only for the annotation
     from matplotlib.figure import Figure
 
-__all__ = ["REASONS", "MarkNotFoundError", "MeasureResult", "measure"]
+__all__ = ["MAX_STATIONS", "REASONS", "MarkNotFoundError", "MeasureResult", "measure"]
+
+#: Most stations along one mark: bounds the work of a tiny ``step`` (1e5
+#: stations is a 10 km mark at 0.1 m, or 100 m at 1 mm).
+MAX_STATIONS = 100_000
+#: Median theta above which the click order or the turn is suspect [deg]: the
+#: wrong travel direction or the wrong outside side reads 180 deg - theta.
+THETA_SUSPECT_DEG = 95.0
+#: Last-third over first-third curvature below which a mark "opens out" along
+#: the clicks (a yaw mark tightens along the direction of travel).
+OPENING_SUSPECT = 1.0
+
+#: margin round the clicked centreline of the window read from a raster source [m]:
+#: the refinement searches about 0.4 m either side (half the widest mark, the
+#: click offset and a few pixels), the spline through sparse clicks may bow out
+WINDOW_MARGIN = 1.0
 
 TABLE_COLUMNS = (
     "s_m",
@@ -125,6 +142,27 @@ def _load_image(image) -> tuple[np.ndarray, str]:
     return arr, "image"
 
 
+def _image_and_georef(image, georef):
+    """(raster source or None, grey array or None, name, Georef, (H, W)) of the input."""
+    src = open_raster(image) if isinstance(image, (str, Path)) else image
+    if isinstance(src, RasterSource):
+        if georef is None and src.georef is None:
+            raise ValueError(f"{src.name}: no embedded georeference; give a world file or scale")
+        geo = _load_georef(src.georef if georef is None else georef)
+        return src, None, src.name, geo, src.shape
+    img, name = _load_image(image)
+    return None, img, name, _load_georef(georef), img.shape
+
+
+def _window(src: RasterSource, image, pts: np.ndarray, geo: Georef):
+    """The grey window round the points and its Georef; closes a source opened here."""
+    try:
+        return src.window_around(pts, WINDOW_MARGIN, geo)
+    finally:
+        if src is not image:  # opened here from a path
+            src.close()
+
+
 def _load_georef(georef) -> Georef:
     if isinstance(georef, Georef):
         g = georef
@@ -136,15 +174,16 @@ def _load_georef(georef) -> Georef:
     return g
 
 
-def _load_centerline(centerline, georef: Georef, pixels: bool) -> tuple[np.ndarray, str]:
+def _load_centerline(
+    centerline, georef: Georef, pixels: bool, name: str | None = None
+) -> tuple[np.ndarray, str]:
     if isinstance(centerline, (str, Path)):
-        from yawkit.io.tables import read_xy_csv
+        from yawkit.io.centerlines import read_centerline
 
-        name = str(centerline)
-        cols = ("col", "row") if pixels else ("x", "y")
-        pts = read_xy_csv(centerline, columns=cols, min_points=2)
+        name = name or str(centerline)
+        pts = read_centerline(centerline, pixels=pixels)
     else:
-        name = "centerline"
+        name = name or "centerline"
         pts = np.atleast_2d(np.asarray(centerline, float))
         if pts.ndim != 2 or pts.shape[1] != 2:
             raise ValueError(f"{name}: expected (N, 2) points, got shape {pts.shape}")
@@ -157,7 +196,52 @@ def _load_centerline(centerline, georef: Georef, pixels: bool) -> tuple[np.ndarr
     seg = np.hypot(*np.diff(pts, axis=0).T)
     if np.sum(seg) <= 0:
         raise ValueError(f"{name}: the points coincide")
-    return pts, name
+    return check_click_order(pts, name), name
+
+
+def check_click_order(pts: np.ndarray, name: str = "centerline") -> np.ndarray:
+    """Refuse clicks that are out of order or double back along the mark.
+
+    A yaw mark bends gently between two clicks, so consecutive click segments
+    turn by far less than 90 deg; a turn of more than 90 deg between them means
+    a click out of order or a path that doubles back. Repeated clicks (a
+    double click) are dropped.
+
+    Parameters
+    ----------
+    pts : (N, 2) ndarray
+        Clicked points in travel order [m].
+    name : str
+        The input, for the message.
+
+    Returns
+    -------
+    (M, 2) ndarray
+        The points without consecutive repeats.
+
+    Raises
+    ------
+    ValueError
+        Naming the input and the (1-based) point where the path reverses.
+    """
+    keep = np.concatenate([[True], np.hypot(*np.diff(pts, axis=0).T) > 0])
+    idx = np.flatnonzero(keep)
+    p = pts[keep]
+    d = np.diff(p, axis=0)
+    if len(d) >= 2:
+        cos = np.einsum("ij,ij->i", d[:-1], d[1:]) / (
+            np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1)
+        )
+        bad = np.flatnonzero(cos < 0.0)
+        if bad.size:
+            k = int(bad[0]) + 1  # the vertex where the path turns back
+            turn = np.degrees(np.arccos(np.clip(cos[bad[0]], -1.0, 1.0)))
+            raise ValueError(
+                f"{name}: the path doubles back at point {idx[k] + 1} (it turns by "
+                f"{turn:.0f} deg between points {idx[k - 1] + 1} and {idx[k + 1] + 1}); the "
+                "clicks must follow the mark in order"
+            )
+    return p
 
 
 def _check_inside(pts_world, georef, shape, name, image_name):
@@ -213,17 +297,23 @@ def measure(
     theta_window: float | None = None,
     pitch_window: float | None = None,
     min_spacing_px: float = 5.0,
+    reverse: bool = False,
     progress: Callable[[str, float], None] | None = None,
+    centerline_name: str | None = None,
 ) -> MeasureResult:
     """Measure striation angle theta and pitch S along one yaw mark.
 
     Parameters
     ----------
-    image : str, Path or ndarray
-        Orthophoto file (JPEG/PNG/TIFF, read with EXIF orientation ignored)
-        or a grey / BGR array.
-    georef : Georef, str or Path
-        Georeference, or the path of a world file.
+    image : str, Path, RasterSource or ndarray
+        Orthophoto file (JPEG/PNG/GeoTIFF, read with EXIF orientation
+        ignored), an opened :class:`~yawkit.io.raster.RasterSource` or a grey
+        / BGR array. From a file or a raster source only the window round the
+        centreline is read (:data:`WINDOW_MARGIN`), so a GeoTIFF's size does
+        not matter; ``result.image`` and ``result.georef`` are then that window's.
+    georef : Georef, str, Path or None
+        Georeference, or the path of a world file; None takes the GeoTIFF's
+        embedded one.
     centerline : str, Path or (N, 2) array_like
         Rough centreline in travel order: world x, y [m] (or pixel col, row
         with ``pixels=True``); a CSV path or an array. N >= 2.
@@ -248,12 +338,24 @@ def measure(
         :func:`~yawkit.imaging.striations.estimate_striations`).
     min_spacing_px : float
         Sampling limit on the perpendicular stripe spacing [px].
+    reverse : bool
+        The centreline's points run against the direction of travel: use them
+        in reverse order.
     progress : callable, optional
         ``progress(stage, fraction)`` for long work.
+    centerline_name : str, optional
+        Name of the centreline in messages (e.g. the file its points came from).
 
     Returns
     -------
     MeasureResult
+
+    Warns
+    -----
+    UserWarning
+        When ``turn`` contradicts the side the mark curves to, and when the
+        median theta exceeds 95 deg, the sign of clicks against the direction
+        of travel (or of the wrong ``turn``): either reads 180 deg - theta.
 
     Raises
     ------
@@ -275,10 +377,13 @@ def measure(
     if tread_pitch is not None and not (np.isfinite(tread_pitch) and tread_pitch > 0):
         raise ValueError(f"tread pitch must be positive, got {tread_pitch}")
     report("reading", 0.0)
-    img, img_name = _load_image(image)
-    geo = _load_georef(georef)
-    pts, cl_name = _load_centerline(centerline, geo, pixels)
-    _check_inside(pts, geo, img.shape, cl_name, img_name)
+    src, img, img_name, geo, shape = _image_and_georef(image, georef)
+    pts, cl_name = _load_centerline(centerline, geo, pixels, centerline_name)
+    if reverse:
+        pts = pts[::-1].copy()
+    _check_inside(pts, geo, shape, cl_name, img_name)
+    if src is not None:  # only the window round the clicks is read
+        img, geo = _window(src, image, pts, geo)
     px = geo.pixel_size
     origin = np.round(pts[0])
     report("centreline", 0.0)
@@ -290,8 +395,16 @@ def measure(
     turn_inferred = turn is None
     if turn is None:
         turn = infer_turn(fit, px)
+    else:
+        _check_turn(fit, px, turn, cl_name)
     side = -1 if turn == "left" else 1  # rows toward the outside of the curve
     L = fit.curve.length
+    if L / step + 1 > MAX_STATIONS:
+        raise ValueError(
+            f"step {step:g} m gives {L / step:.3g} stations along the {L:.2f} m mark in "
+            f"{cl_name}; at most {MAX_STATIONS} are measured: use step >= "
+            f"{L / (MAX_STATIONS - 1):.2g} m"
+        )
     band = straighten(img, geo, fit.curve, 0.0, L, 0.5 * fit.width, px, side=side)
     stations = np.arange(0.0, L + 1e-9, step)
     res = estimate_striations(
@@ -337,16 +450,84 @@ def measure(
                     tread_pitch_sd,
                     branch,
                     imprint_scale,
+                    res.reason,
                 ),
             ],
             axis=1,
         )
+    _check_direction(table, fit, cl_name, turn, turn_inferred)
     report("done", 1.0)
     return MeasureResult(table, fit, band, res, turn, turn_inferred, geo, origin, img)
 
 
+def _check_turn(fit: CenterlineFit, pixel_size: float, turn: str, name: str) -> None:
+    """Warn when the given turn contradicts the curvature of the refined centreline."""
+    try:
+        curved = infer_turn(fit, pixel_size)
+    except ValueError:  # too straight to tell: the analyst's word stands
+        return
+    if curved != turn:
+        warnings.warn(
+            f"{name}: turn {turn!r} given, but the mark clearly curves {curved}; theta is "
+            f"measured toward the {'right' if turn == 'left' else 'left'} of travel, so it "
+            f"reads 180 deg - theta if that is the inside: check the turn",
+            UserWarning,
+            stacklevel=3,
+        )
+
+
+def _opening(fit: CenterlineFit) -> float:
+    """Mean |curvature| of the last third of the mark over that of the first third.
+
+    From the heading change over each third (robust to local wiggles).
+    """
+    L = fit.curve.length
+    h = np.unwrap(fit.curve.heading(np.array([0.0, L / 3, 2 * L / 3, L])))
+    first, last = abs(h[1] - h[0]), abs(h[3] - h[2])
+    return last / first if first > 0 else np.inf
+
+
+def _check_direction(
+    table: pd.DataFrame, fit: CenterlineFit, name: str, turn: str, turn_inferred: bool
+) -> None:
+    """Warn when theta and the curvature say the clicks run against the direction of travel.
+
+    Two cues must agree. Clicked backwards, a mark reads 180 deg - theta, so
+    a braked or free-rolling wheel (theta < 90 deg - alpha) reads above 90 deg;
+    and a vehicle in a yaw slows down, so its marks tighten along the
+    direction of travel (the critical-speed curve, eq. 1: r = v^2/(mu g))
+    and, clicked backwards, open out. A hard-driven wheel alone also reads
+    theta > 90 deg; with a tightening mark it is left alone.
+    """
+    th = table["theta_deg"].to_numpy(float)
+    th = th[np.isfinite(th)]
+    if th.size == 0:
+        return
+    med = float(np.median(th))
+    opening = _opening(fit)
+    if med > THETA_SUSPECT_DEG and opening < OPENING_SUSPECT:
+        side = "" if turn_inferred else f" or turn {turn!r} is wrong"
+        warnings.warn(
+            f"{name}: median theta is {med:.0f} deg (above 90 deg) and the mark opens out "
+            f"along the clicks (curvature x{opening:.2f} from the first to the last third): "
+            f"the clicks probably run against the direction of travel{side}; if so, "
+            "reverse them (--reverse, or reverse = true for the mark)",
+            UserWarning,
+            stacklevel=3,
+        )
+
+
 def slips_table(
-    theta, S, theta_sd, S_sd, T, T_sd=0.0, branch="auto", imprint_scale=1.0
+    theta,
+    S,
+    theta_sd,
+    S_sd,
+    T,
+    T_sd=0.0,
+    branch="auto",
+    imprint_scale=1.0,
+    measure_reason=None,
+    mc_samples: int = 2000,
 ) -> pd.DataFrame:
     """Slips per station from measured striations, by :mod:`yawkit.slip` (eqs. 9-12).
 
@@ -363,12 +544,24 @@ def slips_table(
         the braking one where both are valid (flagged in ``branch_ambiguous``).
     imprint_scale : float
         Imprint pitch / T (see :mod:`yawkit.slip`).
+    measure_reason : (N,) array of str, optional
+        The measurement's reason codes (:data:`REASONS`), put into words in
+        ``reason_text`` where a station was not measured.
+    mc_samples : int
+        Monte Carlo samples per station (:func:`yawkit.slip.slips_mc_stations`,
+        with the SD of T); 0 skips it.
 
     Returns
     -------
     DataFrame
         ``alpha_deg, alpha_sd_deg, phi_deg, phi_sd_deg, s_x, s_x_sd, s_y,
-        s_y_sd, branch, branch_ambiguous, slip_reason`` (first-order SDs).
+        s_y_sd, branch, branch_ambiguous, slip_reason, reason_text``, the
+        sensitivity to T (``dalpha_T3_deg``: the largest change of alpha for
+        T -+ 3 % or -+ its SD, ``ill_conditioned``) and, with Monte Carlo,
+        ``alpha_lo95_deg, alpha_hi95_deg, s_x_lo95, s_x_hi95,
+        other_branch_fraction``. ``alpha_sd_deg`` and ``s_x_sd`` are the
+        first-order SDs of the chosen branch, widened to the Monte Carlo SD
+        where that is larger (ill-conditioned stations).
     """
     from yawkit import slip
 
@@ -397,6 +590,39 @@ def slips_table(
     why[~np.isfinite(theta) | ~np.isfinite(S)] = "no_measurement"
     for k in out:
         sd[k][~np.isfinite(out[k])] = np.nan
+    sens = slip.sensitivity_to_pitch(theta, S, T, T_sd, imprint_scale)
+    extra = {}
+    if mc_samples:
+        mc = slip.slips_mc_stations(theta, S, theta_sd, S_sd, T, T_sd, imprint_scale, mc_samples)
+        with np.errstate(invalid="ignore"):
+            sd["alpha"] = np.where(
+                np.isfinite(sd["alpha"]),
+                np.fmax(sd["alpha"], np.radians(mc.alpha_mc_sd_deg.to_numpy())),
+                sd["alpha"],
+            )
+            sd["s_x"] = np.where(
+                np.isfinite(sd["s_x"]), np.fmax(sd["s_x"], mc.s_x_mc_sd.to_numpy()), sd["s_x"]
+            )
+        extra = {
+            k: mc[k].to_numpy()
+            for k in ("alpha_lo95_deg", "alpha_hi95_deg", "s_x_lo95", "s_x_hi95")
+        }
+        extra["other_branch_fraction"] = mc.other_branch_fraction.to_numpy()
+    with np.errstate(invalid="ignore"):
+        q = S * np.sin(theta) / (T * imprint_scale)
+    alt = np.where(chosen == "braking", res["driving"].alpha, res["braking"].alpha)
+    words = None
+    if measure_reason is not None:
+        words = [REASONS.get(str(r), str(r)) if r else "" for r in measure_reason]
+    text = slip.reason_text(
+        why,
+        chosen,
+        ambiguous,
+        q,
+        np.degrees(alt),
+        sens.ill_conditioned.to_numpy(),
+        words,
+    )
     return pd.DataFrame(
         {
             "alpha_deg": np.degrees(out["alpha"]),
@@ -410,5 +636,9 @@ def slips_table(
             "branch": np.where(np.isfinite(out["alpha"]), chosen, ""),
             "branch_ambiguous": ambiguous,
             "slip_reason": why,
+            "reason_text": text,
+            "dalpha_T3_deg": sens.dalpha_max_deg.to_numpy(),
+            "ill_conditioned": sens.ill_conditioned.to_numpy(),
+            **extra,
         }
     )

@@ -21,11 +21,9 @@ from __future__ import annotations
 from bisect import bisect_right
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-import pandas as pd
 
 from yawkit.vehicle.params import WHEELS
 
@@ -109,6 +107,33 @@ class TimeTable:
         if self.values.ndim == 1:
             return np.interp(t, self.t, self.values)
         return np.vstack([np.interp(t, self.t, c) for c in self.values.T])
+
+
+def ramp_table(t_start: float, ramp: float, value, name: str = "table") -> TimeTable:
+    """Zero until ``t_start``, then a linear ramp to ``value`` over ``ramp``, held after.
+
+    ``t_start = 0`` starts the ramp at once; ``ramp = 0`` is a step (a 1 ms
+    ramp, so that the table stays continuous), and both at 0 hold ``value``
+    from the start.
+
+    Parameters
+    ----------
+    t_start, ramp : float
+        Start and duration of the ramp [s], >= 0.
+    value : float or (m,) array_like
+        The final value (SI units).
+    name : str
+        Used in error messages.
+    """
+    v = np.asarray(value, float)
+    zero = np.zeros_like(v)
+    if ramp <= 0.0:
+        if t_start <= 0.0:
+            return TimeTable.constant(v, name)
+        ramp = 1e-3
+    if t_start <= 0.0:
+        return TimeTable([0.0, ramp], [zero, v], name)
+    return TimeTable([0.0, t_start, t_start + ramp], [zero, zero, v], name)
 
 
 class BodyObs(NamedTuple):
@@ -297,7 +322,7 @@ def step_steer(
     """
     if ramp <= 0:
         raise ValueError(f"ramp: must be > 0, got {ramp}")
-    steer = TimeTable([0.0, t_start, t_start + ramp], [0.0, 0.0, angle], "steer")
+    steer = ramp_table(t_start, ramp, angle, "steer")
     return Maneuver(v0=v0, t_end=t_end, steer=steer, name="step steer", **kwargs)
 
 
@@ -334,21 +359,23 @@ def constant_brake(
     b = _torques(torque)
     if np.any(b < 0):
         raise ValueError("torque: brake torques must be >= 0")
-    if ramp > 0:
-        brake = TimeTable([0.0, t_start, t_start + ramp], [np.zeros(4), np.zeros(4), b], "brake")
-    elif t_start > 0:
-        brake = TimeTable([0.0, t_start, t_start + 1e-3], [np.zeros(4), np.zeros(4), b], "brake")
-    else:
-        brake = TimeTable.constant(b, "brake")
+    brake = ramp_table(t_start, ramp, b, "brake")
     return Maneuver(v0=v0, t_end=t_end, brake=brake, name="constant brake", **kwargs)
 
 
-def read_maneuver_csv(path) -> dict:
-    """Time tables from a CSV file.
+def maneuver_tables(columns: dict, source: str = "maneuver table") -> dict:
+    """Time tables for :class:`Maneuver` from the columns of a maneuver table.
 
-    Columns: ``t`` [s]; optional ``steering_wheel_deg`` (or ``steering_wheel``
-    [rad]); optional ``M_FL, M_FR, M_RL, M_RR`` (signed drive torques [N m]) and
-    ``B_FL, ...`` (brake torques [N m]). Missing torque columns are zero.
+    Parameters
+    ----------
+    columns : dict of str -> ndarray
+        ``t`` [s]; optional ``steering_wheel_deg`` (or ``steering_wheel``
+        [rad]); optional ``M_FL, M_FR, M_RL, M_RR`` (signed drive torques
+        [N m]) and ``B_FL, ...`` (brake torques [N m]). Missing torque columns
+        are zero. :func:`yawkit.io.tables.read_maneuver_table` reads them from
+        a CSV file.
+    source : str
+        Named in messages (the file, say).
 
     Returns
     -------
@@ -356,28 +383,19 @@ def read_maneuver_csv(path) -> dict:
         ``steer``, ``drive``, ``brake`` :class:`TimeTable` entries for
         :class:`Maneuver`.
     """
-    from yawkit.io.tables import read_csv_checked
-
-    path = Path(path)
-    df = read_csv_checked(path, "maneuver table")
-    df.columns = [str(c).strip() for c in df.columns]
-    if "t" not in df.columns:
-        raise ValueError(f"{path}: needs a column t [s]")
-    try:
-        num = df.apply(pd.to_numeric, errors="raise")
-    except (ValueError, TypeError):
-        raise ValueError(f"{path}: non-numeric values") from None
-    t = num["t"].to_numpy(float)
+    if "t" not in columns:
+        raise ValueError(f"{source}: needs a column t [s]")
+    t = np.asarray(columns["t"], float)
     out = {}
-    if "steering_wheel_deg" in num:
-        out["steer"] = TimeTable(t, np.radians(num["steering_wheel_deg"]), f"{path}: steer")
-    elif "steering_wheel" in num:
-        out["steer"] = TimeTable(t, num["steering_wheel"], f"{path}: steer")
+    if "steering_wheel_deg" in columns:
+        out["steer"] = TimeTable(t, np.radians(columns["steering_wheel_deg"]), f"{source}: steer")
+    elif "steering_wheel" in columns:
+        out["steer"] = TimeTable(t, columns["steering_wheel"], f"{source}: steer")
     for key, prefix in (("drive", "M_"), ("brake", "B_")):
         cols = [f"{prefix}{w}" for w in WHEELS]
-        if any(c in num for c in cols):
-            vals = np.column_stack([num[c] if c in num else np.zeros(len(t)) for c in cols])
-            out[key] = TimeTable(t, vals, f"{path}: {key}")
+        if any(c in columns for c in cols):
+            vals = np.column_stack([columns.get(c, np.zeros(len(t))) for c in cols])
+            out[key] = TimeTable(t, vals, f"{source}: {key}")
     return out
 
 
