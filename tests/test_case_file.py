@@ -120,3 +120,31 @@ def test_each_file_is_read_once(step_steer_case, monkeypatch):
     names = sorted(str(n).rsplit("/", 1)[-1] for n in opened)
     assert names == ["case.toml", "tire.toml", "vehicle.toml"]
     assert case.sim_case is case.file and case.file.mu_sd == 0.0
+
+
+def test_a_case_written_elsewhere_points_at_the_same_files(step_steer_case, tmp_path):
+    # e.g. the fitted case of a reconstruction, written into --out: it must run as it is
+    from yawkit.io.case_file import write_case_file
+
+    cf = load_case_file(step_steer_case)
+    changed = cf.schema.model_copy(
+        update={"maneuver": cf.schema.maneuver.model_copy(update={"v0_km_h": 54.0})}
+    )
+    (tmp_path / "deep").mkdir()
+    out = write_case_file(changed, tmp_path / "deep" / "fitted_case.toml", cf.path.parent)
+    again = load_case_file(out)
+    assert again.maneuver.v0 == pytest.approx(54.0 / 3.6)
+    assert again.schema.road == cf.schema.road and again.meta == cf.meta
+    before = {k: p.resolve() for k, p in cf.input_files().items() if k != "case"}
+    after = {k: p.resolve() for k, p in again.input_files().items() if k != "case"}
+    assert after == before
+    assert not list(out.parent.glob(".*.tmp"))  # written through a temporary name
+
+
+def test_write_case_file_validates_a_dict(tmp_path, case_dict):
+    from yawkit.io.case_file import write_case_file
+
+    case_dict["road"]["mu"] = 50.0
+    with pytest.raises(ValueError, match=r"road\.mu: must lie in \(0\.05, 1\.5\]"):
+        write_case_file(case_dict, tmp_path / "c.toml", tmp_path)
+    assert not (tmp_path / "c.toml").exists()

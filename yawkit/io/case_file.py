@@ -67,15 +67,23 @@ Layout (every path is relative to the case file)::
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from yawkit.constants import WHEELS
 from yawkit.contracts.base import validate
 from yawkit.contracts.schema import CaseSchema, TireSchema, VehicleSchema
-from yawkit.io.tomlio import load_toml, read_toml_schema
+from yawkit.io.tomlio import dump_toml, load_toml, read_toml_schema
 
-__all__ = ["WHEELS", "CaseSource", "MarkSpec", "read_case_source"]
+__all__ = [
+    "WHEELS",
+    "CaseSource",
+    "MarkSpec",
+    "case_to_mapping",
+    "read_case_source",
+    "write_case_file",
+]
 
 
 @dataclass(frozen=True)
@@ -211,3 +219,73 @@ def read_case_source(path, analysis: bool = True) -> CaseSource:
         marks=marks,
         raw=data,
     )
+
+
+#: (table, key) of every file path a case gives, besides ``marks[i].centerline``.
+_PATH_KEYS = (
+    ("photo", "image"),
+    ("photo", "world"),
+    ("photo", "scale_points"),
+    ("vehicle", "file"),
+    ("tire", "file"),
+    ("maneuver", "table"),
+)
+
+
+def _rebase(value: str, base: Path, to: Path) -> str:
+    p = Path(value)
+    if p.is_absolute():
+        return value
+    return Path(os.path.relpath(base / p, to)).as_posix()
+
+
+def case_to_mapping(spec: CaseSchema, base, to=None) -> dict:
+    """A validated case as a TOML-ready dict, its relative paths re-based.
+
+    Parameters
+    ----------
+    spec : CaseSchema
+        The case (e.g. ``CaseFile.schema``, or a copy with changed values).
+    base : str or Path
+        The folder its relative paths are relative to (the case file's folder).
+    to : str or Path, optional
+        The folder of the file it will be written to; default ``base``.
+
+    Returns
+    -------
+    dict
+        Keys left at None are left out; paths are relative to ``to``.
+    """
+    base = Path(base).resolve()
+    to = base if to is None else Path(to).resolve()
+    data = spec.model_dump(exclude_none=True)
+    for table, key in _PATH_KEYS:
+        if key in data.get(table, {}):
+            data[table][key] = _rebase(data[table][key], base, to)
+    for mark in data.get("marks", []):
+        mark["centerline"] = _rebase(mark["centerline"], base, to)
+    return data
+
+
+def write_case_file(spec: CaseSchema | dict, path, base) -> Path:
+    """Write a case file that runs where it is written (e.g. a fitted case).
+
+    Parameters
+    ----------
+    spec : CaseSchema or dict
+        The case; a dict is validated first (as a case file would be).
+    path : str or Path
+        The file to write (through a temporary name, renamed at the end).
+    base : str or Path
+        The folder the case's relative paths are relative to now.
+
+    Returns
+    -------
+    Path
+        ``path``; its relative paths point at the same files as before.
+    """
+    path = Path(path)
+    if isinstance(spec, dict):
+        spec = validate(CaseSchema, spec, str(path))
+    dump_toml(case_to_mapping(spec, base, path.parent), path)
+    return path

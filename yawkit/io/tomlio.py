@@ -5,6 +5,7 @@ Comments are not kept when a file is written back.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 
@@ -62,5 +63,16 @@ def dumps_toml(data: dict) -> str:
 
 
 def dump_toml(data: dict, path) -> None:
-    """Write a nested dict as a TOML file."""
-    Path(path).write_text(dumps_toml(data), encoding="utf-8")
+    """Write a nested dict as a TOML file.
+
+    The text goes to a temporary file beside ``path``, renamed over it at the
+    end, so that a failure never leaves a half-written file.
+    """
+    path = Path(path)
+    text = dumps_toml(data)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
