@@ -389,3 +389,17 @@ def test_version_names_the_commit():
     assert yawkit.__version__ == importlib.metadata.version("yawkit")
     if (root / ".git").exists():
         assert re.search(r"\+g[0-9a-f]{7,}", yawkit.__version__), yawkit.__version__
+
+
+def test_a_flag_is_checked_against_the_declared_range():
+    # a CLI flag (--step 1e-6 used to hang the measurement) gets the schema's own range
+    from yawkit.contracts.base import check_value
+    from yawkit.contracts.schema import MarkSchema, RoadSchema
+
+    assert check_value(MarkSchema, "step", 0.1, "--step") == 0.1
+    with pytest.raises(ValueError, match=r"^--step: must lie in \[0\.005, 5\] m, got 1e-06$"):
+        check_value(MarkSchema, "step", 1e-6, "--step")
+    with pytest.raises(ValueError, match=r"^--tread-pitch: 32\.65 looks like millimetres"):
+        check_value(MarkSchema, "tread_pitch", 32.65, "--tread-pitch")
+    with pytest.raises(ValueError, match=r"^--mu: must lie in \(0\.05, 1\.5\], got 0\.0$"):
+        check_value(RoadSchema, "mu", 0.0, "--mu")

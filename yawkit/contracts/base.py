@@ -16,7 +16,7 @@ import types
 import typing
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, ValidationError, create_model
 from pydantic.fields import FieldInfo
 
 
@@ -266,3 +266,29 @@ def validate(model: type[BaseModel], data: Any, source: str, context: dict | Non
         return model.model_validate(data, context=context)
     except ValidationError as exc:
         raise schema_error(exc, source, model) from None
+
+
+def check_value(model: type[BaseModel], key: str, value: Any, name: str) -> Any:
+    """One value checked against the type and range that ``model`` declares for ``key``.
+
+    For inputs that do not come from a file, e.g. a CLI flag, so that its range
+    is the one of the schema (``check_value(MarkSchema, "step", 1e-6, "--step")``).
+
+    Returns
+    -------
+    The validated value.
+
+    Raises
+    ------
+    ValueError
+        One line: ``name: problem`` with the declared range and unit.
+    """
+    info = model.model_fields[key]
+    single = create_model(
+        f"{model.__name__}_{key}", __base__=StrictModel, **{key: (info.annotation, info)}
+    )
+    try:
+        return getattr(single.model_validate({key: value}), key)
+    except ValidationError as exc:
+        msg = str(schema_error(exc, name, single))
+        raise ValueError(msg.replace(f"{name}: {key}: ", f"{name}: ", 1)) from None
