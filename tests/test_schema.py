@@ -403,3 +403,8 @@ def test_a_flag_is_checked_against_the_declared_range():
         check_value(MarkSchema, "tread_pitch", 32.65, "--tread-pitch")
     with pytest.raises(ValueError, match=r"^--mu: must lie in \(0\.05, 1\.5\], got 0\.0$"):
         check_value(RoadSchema, "mu", 0.0, "--mu")
+
+
+def test_a_union_is_named_as_its_members(write_case, case_dict):
+    case_dict["case"]["id"] = [1]
+    _refused(write_case, case_dict, "case.id: must be a string or an integer, got [1]")

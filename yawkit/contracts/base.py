@@ -132,6 +132,8 @@ _TYPE_WORDS = {
     "a valid list": "a list",
     "a valid tuple": "a list",
     "a finite number": "a finite number",
+    "a valid date": "a date",
+    "a valid datetime": "a date and time",
 }
 
 
@@ -226,22 +228,43 @@ def schema_error(exc: ValidationError, source: str, model: type[BaseModel]) -> V
         The model that was validated, to give the declared ranges and to
         suggest the key that was meant.
     """
-    errors = exc.errors()
-    errors = sorted(errors, key=lambda e: e.get("type") != "extra_forbidden")
-    err = errors[0]
-    loc = tuple(err.get("loc", ()))
+    errors = sorted(exc.errors(), key=lambda e: e.get("type") != "extra_forbidden")
+    for e in errors:
+        e["loc"] = _key_loc(model, tuple(e.get("loc", ())), e.get("type", ""))
+    loc = errors[0]["loc"]
+    same = [e for e in errors if e["loc"] == loc]
+    msg = _message(same[0], model)
+    if len(same) > 1 and all(_message(e, model).startswith("must be ") for e in same):
+        # the members of a union (e.g. a string or an integer)
+        kinds = [_message(e, model)[len("must be ") :].split(", got ")[0] for e in same]
+        msg = f"must be {' or '.join(dict.fromkeys(kinds))}, got {_got(same[0].get('input'))}"
     key = _loc(loc) or "(top level)"
-    msg = _message(err, model)
     named = re.match(r"^([A-Za-z_][\w.\[\]]*): (.*)$", msg)
     if not loc and named:  # a check across tables names its own key
         key, msg = named.groups()
-    if msg in ("missing section", "unknown section"):
+    if msg == "missing section" or msg.startswith("unknown section"):
         key = f"[{key}]"
-    elif msg.startswith("unknown section;"):
-        key = f"[{key}]"
-    more = len(errors) - 1
+    more = len({e["loc"] for e in errors}) - 1
     tail = f" (and {more} more problem{'s' if more > 1 else ''})" if more else ""
     return ValueError(f"{source}: {key}: {msg}{tail}")
+
+
+def _key_loc(model: type[BaseModel], loc: tuple, kind: str) -> tuple:
+    """``loc`` without pydantic's union and validator tags: keys and list indices only."""
+    out: list = []
+    ann: Any = model
+    for i, part in enumerate(loc):
+        if isinstance(part, int):
+            out.append(part)
+            ann = _item(ann)
+            continue
+        sub = _submodel(ann)
+        if sub is not None and part in sub.model_fields:
+            out.append(part)
+            ann = sub.model_fields[part].annotation
+        elif kind == "extra_forbidden" and i == len(loc) - 1:
+            out.append(part)
+    return tuple(out)
 
 
 def validate(model: type[BaseModel], data: Any, source: str, context: dict | None = None):
