@@ -279,13 +279,13 @@ def test_tread_from_tire_file_keys():
     data["tread"]["n_blocks"] = 64
     assert tread_from_mapping(data).n_blocks == 64
     data["tread"]["n_blocks"] = 6.5
-    with pytest.raises(ValueError, match=r"t.toml: \[tread\] n_blocks must be an integer"):
+    with pytest.raises(ValueError, match=r"t\.toml: tread\.n_blocks: must be an integer"):
         tread_from_mapping(data, "t.toml")
     del data["tread"]["n_blocks"]
     data["tread"]["pitch_sequence"] = [TWO_PI * R0 / 50] * 50
     assert tread_from_mapping(data).n_blocks == 50
     del data["vertical"]
-    with pytest.raises(ValueError, match=r"missing \[vertical\] c_R"):
+    with pytest.raises(ValueError, match=r"t\.toml: \[vertical\]: missing section"):
         tread_from_mapping(data, "t.toml")
 
 

@@ -408,3 +408,22 @@ def test_a_flag_is_checked_against_the_declared_range():
 def test_a_union_is_named_as_its_members(write_case, case_dict):
     case_dict["case"]["id"] = [1]
     _refused(write_case, case_dict, "case.id: must be a string or an integer, got [1]")
+
+
+@pytest.mark.parametrize(
+    ("change", "needle"),
+    [
+        (_setter("tread", "n_blocks", 10**10), "tread.n_blocks: must lie in [1, 500]"),
+        (lambda t: t["tread"].__setitem__("n_block", t["tread"].pop("n_blocks")), "'n_blocks'?"),
+        (lambda t: t["friction"].__setitem__("mu_0", 1.1), "did you mean 'mu0'?"),
+    ],
+)
+def test_the_mark_models_tire_reader_is_the_schema(write_case, change, needle):
+    # `yawkit marks --tire` read the tread with rules of its own, ignoring other keys
+    from yawkit.marks import tread_from_mapping
+
+    tire = write_case.sample("tire.toml")
+    change(tire)
+    with pytest.raises(ValueError) as exc:
+        tread_from_mapping(tire, "tire.toml")
+    _one_line(exc, "tire.toml", needle)

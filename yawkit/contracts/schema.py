@@ -10,7 +10,8 @@ the one-line messages of :func:`yawkit.contracts.base.schema_error` quote them.
   ``[vehicle]``, ``[tire]``, ``[maneuver]``, ``[road]``, ``[deposition]``,
   ``[analysis]``, ``[reconstruct]``, ``[evidence]``);
 * :class:`VehicleSchema` - a vehicle parameter file (``yawkit/data/vehicles``);
-* :class:`TireSchema` - a TMeasy tire parameter file (``yawkit/data/tires``).
+* :class:`TireSchema` - a TMeasy tire parameter file (``yawkit/data/tires``);
+  :class:`TreadSchema` - the same file as the mark model reads it (its tread).
 
 Units are SI, except in keys that say otherwise (``*_deg``, ``*_km_h``, ``*_kg``).
 """
@@ -440,6 +441,12 @@ class TireTread(StrictModel):
         | None
     ) = None
 
+    @model_validator(mode="after")
+    def _one_tread(self):
+        if (self.n_blocks is None) == (self.pitch_sequence is None):
+            raise ValueError("give exactly one of n_blocks or pitch_sequence")
+        return self
+
 
 class TireCharacteristic(StrictModel):
     """``[longitudinal]``, ``[lateral]``: pairs [at Fz_nom, at 2 Fz_nom]."""
@@ -485,6 +492,18 @@ class TireRolling(StrictModel):
     f_R: float = Field(0.01, ge=0.0, le=0.1, description="rolling resistance coefficient [-]")
 
 
+def _uniform_pitch_in_range(geometry: TireGeometry, tread: TireTread) -> None:
+    """A uniform tread (n_blocks) must give a pitch of a real tire, 5-80 mm (eq. 13)."""
+    n = tread.n_blocks
+    if n is not None:
+        pitch = 2.0 * math.pi * geometry.r0 / n  # eq. (13)
+        if not PITCH_MIN <= pitch <= PITCH_MAX:
+            raise ValueError(
+                f"tread.n_blocks: {n} blocks give a pitch 2 pi r0 / n = {pitch * 1e3:.1f} mm, "
+                f"outside {PITCH_MIN * 1e3:g}-{PITCH_MAX * 1e3:g} mm"
+            )
+
+
 class TireSchema(StrictModel):
     """A TMeasy tire parameter file (see :mod:`yawkit.tire.params`)."""
 
@@ -501,13 +520,34 @@ class TireSchema(StrictModel):
     rolling: TireRolling = Field(default_factory=TireRolling)
 
     @model_validator(mode="after")
-    def _uniform_pitch_in_range(self):
-        n = self.tread.n_blocks
-        if n is not None:
-            pitch = 2.0 * math.pi * self.geometry.r0 / n  # eq. (13)
-            if not PITCH_MIN <= pitch <= PITCH_MAX:
-                raise ValueError(
-                    f"tread.n_blocks: {n} blocks give a pitch 2 pi r0 / n = {pitch * 1e3:.1f} mm, "
-                    f"outside {PITCH_MIN * 1e3:g}-{PITCH_MAX * 1e3:g} mm"
-                )
+    def _pitch(self):
+        _uniform_pitch_in_range(self.geometry, self.tread)
+        return self
+
+
+class TreadVertical(TireVertical):
+    """``[vertical]`` as the mark model reads it: ``c_R`` is enough."""
+
+    d_R: float | None = Field(None, ge=0.0, le=1e5, description="radial damping [N s/m]")
+
+
+class TreadSchema(StrictModel):
+    """A tire file as the mark model reads it: ``[geometry] r0``, ``[vertical] c_R`` and
+    ``[tread]``; the other tables of :class:`TireSchema` may be given and are validated."""
+
+    meta: TireMeta | None = None
+    geometry: TireGeometry
+    load: TireLoad | None = None
+    vertical: TreadVertical
+    tread: TireTread
+    longitudinal: TireCharacteristic | None = None
+    lateral: TireCharacteristic | None = None
+    aligning: TireAligning | None = None
+    dynamics: TireDynamics | None = None
+    friction: TireFriction | None = None
+    rolling: TireRolling | None = None
+
+    @model_validator(mode="after")
+    def _pitch(self):
+        _uniform_pitch_in_range(self.geometry, self.tread)
         return self

@@ -17,6 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from yawkit.contracts.base import validate
+from yawkit.contracts.schema import TreadSchema
+
 TWO_PI = 2.0 * np.pi
 
 
@@ -174,46 +177,25 @@ class Tread:
         return Tread(self.r0, self.c_R, self.width, np.asarray(pitches, float))
 
 
-def _number(table: Mapping, section: str, key: str, source: str) -> float:
-    try:
-        value = table[section][key]
-    except (KeyError, TypeError):
-        raise ValueError(f"{source}: missing [{section}] {key}") from None
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{source}: [{section}] {key} must be a number, got {value!r}")
-    return float(value)
-
-
 def tread_from_mapping(data: Mapping, source: str = "tire file") -> Tread:
     """Tread from a parsed tire TOML file.
 
     Reads ``[geometry] r0`` [m], ``[vertical] c_R`` [N/m], ``[tread] width``
     [m] and either ``[tread] n_blocks`` (uniform, eq. 13) or ``[tread]
-    pitch_sequence`` (list of d_k [m]). Other keys are ignored.
+    pitch_sequence`` (list of d_k [m]). The file is validated by
+    :class:`yawkit.contracts.schema.TreadSchema`: the other tables of a tire
+    file may be there and are checked too, so a typo is never ignored.
 
     Raises
     ------
     ValueError
-        Naming ``source`` and the key that is missing or wrong.
+        One line naming ``source``, the key and the problem (with its range).
     """
-    r0 = _number(data, "geometry", "r0", source)
-    c_R = _number(data, "vertical", "c_R", source)
-    width = _number(data, "tread", "width", source)
-    tread = data["tread"]
-    has_n, has_seq = "n_blocks" in tread, "pitch_sequence" in tread
-    if has_n == has_seq:
-        raise ValueError(f"{source}: [tread] needs exactly one of n_blocks or pitch_sequence")
+    spec = validate(TreadSchema, dict(data), str(source))
+    r0, c_R, tread = spec.geometry.r0, spec.vertical.c_R, spec.tread
     try:
-        if has_n:
-            n = tread["n_blocks"]
-            if isinstance(n, bool) or not isinstance(n, int):
-                raise ValueError(f"n_blocks must be an integer, got {n!r}")
-            return Tread.uniform(r0, c_R, width, n)
-        seq = tread["pitch_sequence"]
-        if not isinstance(seq, list) or not all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) for x in seq
-        ):
-            raise ValueError(f"pitch_sequence must be a list of numbers [m], got {seq!r}")
-        return Tread(r0, c_R, width, np.asarray(seq, float))
+        if tread.n_blocks is not None:
+            return Tread.uniform(r0, c_R, tread.width, tread.n_blocks)
+        return Tread(r0, c_R, tread.width, np.asarray(tread.pitch_sequence, float))
     except ValueError as exc:
         raise ValueError(f"{source}: [tread] {exc}") from None
