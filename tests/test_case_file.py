@@ -90,6 +90,7 @@ def test_invalid_toml_names_file(write_case, case_dict):
 
 
 def test_optional_tables_are_carried(write_case, case_dict):
+    plain = load_case_file(write_case(case_dict))
     case_dict["road"] |= {"mu_sd": 0.05, "mu_kind": "sliding"}
     case_dict["photo"]["crs"] = "EPSG:32634"
     case_dict["analysis"] = {"model": "fast", "csf_chord": 15.0}
@@ -97,7 +98,9 @@ def test_optional_tables_are_carried(write_case, case_dict):
     case_dict["maneuver"]["dt_out"] = 2e-3
     case_dict["reconstruct"] = {}
     case_dict["evidence"] = {}
+    case_dict["marks"][0]["reverse"] = True
     cf = load_case_file(write_case(case_dict))
+    assert cf.marks[0].reverse and not plain.marks[0].reverse
     assert (cf.mu_sd, cf.mu_kind, cf.crs) == (0.05, "sliding", "EPSG:32634")
     assert (cf.model, cf.csf_chord, cf.kinematics, cf.dt_out) == ("fast", 15.0, "paper", 2e-3)
     assert cf.reconstruct is not None and cf.evidence is not None

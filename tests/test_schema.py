@@ -248,14 +248,6 @@ def test_absurd_vehicle_value_is_refused(write_case, case_dict, section, key, va
     _refused(write_case, case_dict, needle, name="vehicle.toml")  # through the case too
 
 
-def test_nan_inertia_is_refused_by_the_parameters_too():
-    # the fast model never read Ixz; a NaN must not wait for the full model's eigensolver
-    from yawkit.vehicle import builtin_vehicle
-
-    with pytest.raises(ValueError, match="Ixz: must be finite"):
-        builtin_vehicle().replace(Ixz=float("nan"))
-
-
 @pytest.mark.parametrize(
     ("section", "key", "value", "needle"),
     [

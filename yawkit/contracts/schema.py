@@ -147,6 +147,9 @@ class MarkSchema(StrictModel):
     wheel: Literal[WHEELS] = Field(description="the wheel that left the mark")
     centerline: FilePath = Field(description="CSV of the clicked centreline, in travel order")
     pixels: bool = Field(False, description="true: the centreline is in pixel col,row")
+    reverse: bool = Field(
+        False, description="true: the clicks run against the direction of travel; reverse them"
+    )
     turn: Literal["left", "right"] | None = Field(
         None, description="direction of the curve; inferred from the curvature when absent"
     )

@@ -26,6 +26,7 @@ Layout (every path is relative to the case file)::
     wheel = "FR"                # FL, FR, RL, RR
     centerline = "centerline_FR.csv"   # clicked x,y world points in travel order
     pixels = false              # true: the centreline is in pixel col,row
+    reverse = false             # true: the clicks run against the travel; reverse them
     turn = "left"               # optional; inferred from curvature when absent
     tread_pitch = 0.031         # optional T [m], 0.005-0.08; default: the tire's mean pitch
     tread_pitch_sd = 0.0005     # optional SD of T [m]
@@ -93,6 +94,7 @@ class MarkSpec:
     wheel: str
     centerline: Path
     pixels: bool = False
+    reverse: bool = False
     turn: str | None = None
     tread_pitch: float | None = None
     tread_pitch_sd: float = 0.0
@@ -193,6 +195,7 @@ def read_case_source(path, analysis: bool = True) -> CaseSource:
             wheel=m.wheel,
             centerline=check(where, f"marks[{i}].centerline", _path(base, m.centerline)),
             pixels=m.pixels,
+            reverse=m.reverse,
             turn=m.turn,
             tread_pitch=m.tread_pitch,
             tread_pitch_sd=m.tread_pitch_sd,

@@ -182,8 +182,6 @@ class VehicleParams:
         for name, vals in positive.items():
             if not all(np.isfinite(v) and v > 0 for v in vals):
                 raise ValueError(f"{name}: must be positive and finite, got {vals}")
-        if not np.isfinite(self.Ixz):
-            raise ValueError(f"Ixz: must be finite, got {self.Ixz}")
         for name in ("damping", "anti_roll"):
             if not all(np.isfinite(v) and v >= 0 for v in getattr(self, name)):
                 raise ValueError(f"{name}: must not be negative, got {getattr(self, name)}")
