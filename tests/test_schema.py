@@ -135,7 +135,12 @@ def test_step_inputs_from_the_start(write_case, case_dict):
 
 
 def test_geotiff_may_carry_its_own_georeference(write_case, case_dict):
-    (write_case.folder / "photo.tif").write_bytes(b"not read here")
+    from yawkit.io.georef import Georef
+    from yawkit.io.raster import write_geotiff
+
+    # a real GeoTIFF: the photo's format is told by its bytes and its CRS must agree
+    geo = Georef(0.005, 0.0, 0.0, -0.005, 500000.0, 5500000.0)
+    write_geotiff(write_case.folder / "photo.tif", np.zeros((4, 4), np.uint8), geo, "EPSG:32634")
     case_dict["photo"] = {"image": "photo.tif", "crs": "EPSG:32634"}
     cf = load_case_file(write_case(case_dict))
     assert cf.world is None and cf.scale_points is None and cf.crs == "EPSG:32634"

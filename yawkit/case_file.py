@@ -39,7 +39,7 @@ class CaseFile:
     world, scale_points : Path or None
         Its georeference (both None for a GeoTIFF that carries its own).
     crs : str or None
-        The CRS of the plan frame, when the case names one.
+        The CRS of the plan frame: the case's ``photo.crs``, else a GeoTIFF's own.
     marks : tuple of MarkSpec
         The measured marks.
     mu, mu_sd : float
@@ -151,7 +151,7 @@ def load_case_file(path) -> CaseFile:
         csf_chord=spec.analysis.csf_chord,
         mu_kind=spec.road.mu_kind,
         kinematics=spec.deposition.kinematics,
-        crs=spec.photo.crs,
+        crs=src.crs,
         reconstruct=spec.reconstruct,
         evidence=spec.evidence,
     )

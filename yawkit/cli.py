@@ -439,8 +439,10 @@ def _add_simulate(sub) -> None:
         help="simulate a case (vehicle on TMeasy tires) and write body.csv and wheels.csv",
         description=(
             "Run the full 3D vehicle model (or the fast planar one) on the maneuver of a "
-            "case file and write DIR/body.csv (body motion, SI units and radians) and "
-            "DIR/wheels.csv (the WheelTrack for the mark model)."
+            "case file and write DIR/body.csv (body motion, SI units and radians), "
+            "DIR/wheels.csv (the WheelTrack for the mark model) and DIR/trajectory.csv "
+            "(the CG path for PC-Crash or Virtual CRASH: t_s, x_m, y_m, heading_deg, "
+            "speed_km_h, yaw_rate_deg_s, ...; see yawkit.io.trajectory)."
         ),
     )
     p.add_argument("case", help="case TOML file with [vehicle], [tire], [maneuver], [road]")
@@ -453,6 +455,7 @@ def _add_simulate(sub) -> None:
 
 def _run_simulate(args) -> None:
     from yawkit.io.output import Outputs, case_inputs
+    from yawkit.io.trajectory import write_trajectory_csv
     from yawkit.vehicle.simulate import run_case
 
     final = Path(args.out) if args.out else None
@@ -463,7 +466,9 @@ def _run_simulate(args) -> None:
         out = outs.folder(args.out, "--out")
         run = run_case(args.case, args.model, progress=bar)
         body_csv, wheels_csv = run.to_csv(out)
+        traj_csv = write_trajectory_csv(run.body, out / "trajectory.csv")
     body_csv, wheels_csv = final / body_csv.name, final / wheels_csv.name
+    traj_csv = final / traj_csv.name
     s = run.summary()
     out = {
         "model": s["model"],
@@ -477,6 +482,7 @@ def _run_simulate(args) -> None:
         "final_speed": s["final_speed"],
         "body_csv": str(body_csv),
         "wheels_csv": str(wheels_csv),
+        "trajectory_csv": str(traj_csv),
     }
     end = "yaw at rest" if s["at_rest"] else "yaw at t_end"
     lines = [
@@ -486,6 +492,7 @@ def _run_simulate(args) -> None:
         f"travel distance  {s['travel_distance']:.2f} m",
         f"duration         {s['duration']:.3f} s",
         f"wrote            {body_csv}, {wheels_csv}",
+        f"                 {traj_csv} (CG path for PC-Crash / Virtual CRASH)",
     ]
     _emit(out, args.json, lines)
 
@@ -548,8 +555,12 @@ def _add_measure(sub) -> None:
             "that cannot be measured stay with NaN and a reason."
         ),
     )
-    p.add_argument("image", help="orthophoto (JPEG, PNG or TIFF; EXIF orientation ignored)")
-    geo = p.add_mutually_exclusive_group(required=True)
+    p.add_argument(
+        "image",
+        help="orthophoto: a GeoTIFF (its georeference and CRS are used), or JPEG/PNG/TIFF "
+        "with --world or --scale-points (EXIF orientation ignored)",
+    )
+    geo = p.add_mutually_exclusive_group()
     geo.add_argument("--world", help="world file (.jgw/.pgw/.tfw/.wld)")
     geo.add_argument(
         "--scale-points", help="CSV col,row,distance_m: two image points a known distance apart"
@@ -557,8 +568,10 @@ def _add_measure(sub) -> None:
     p.add_argument(
         "--centerline",
         required=True,
-        help="CSV of x,y world points [m] along the mark in the direction of travel",
+        help="the mark's clicked centreline in the direction of travel: CSV x,y [m] "
+        "(or col,row with --pixels; ',' or ';' separated), GeoJSON LineString or DXF polyline",
     )
+    p.add_argument("--layer", help="DXF layer of the centreline polyline")
     p.add_argument(
         "--pixels", action="store_true", help="the centreline CSV holds pixel col,row instead"
     )
@@ -593,8 +606,10 @@ def _add_measure(sub) -> None:
 
 def _run_measure(args) -> None:
     from yawkit.imaging.measure import measure
+    from yawkit.io.centerlines import read_centerline
     from yawkit.io.georef import read_scale_points, read_world_file
     from yawkit.io.output import Outputs
+    from yawkit.io.raster import FORMAT_NAMES, open_raster
 
     if args.step <= 0:
         raise UsageError(f"--step must be positive, got {args.step}")
@@ -604,14 +619,24 @@ def _run_measure(args) -> None:
     with Outputs(inputs) as outs, _Progress("measure", not args.json) as bar:
         out_tmp = outs.file(args.out, "--out")
         plot_tmp = outs.file(args.plot, "--plot") if args.plot is not None else None
+        src = open_raster(args.image)
         if args.world is not None:
             geo = read_world_file(args.world)
-        else:
+        elif args.scale_points is not None:
             geo = read_scale_points(args.scale_points)
+        elif src.georef is not None:
+            geo = src.georef
+        else:
+            raise UsageError(
+                f"{args.image}: a {FORMAT_NAMES[src.kind]} image without an embedded "
+                "georeference: give --world or --scale-points"
+            )
+        # read here for the CRS check and the DXF layer; measure sees the points
+        pts = read_centerline(args.centerline, args.pixels, crs=src.crs, layer=args.layer)
         res = measure(
-            args.image,
+            src,
             geo,
-            args.centerline,
+            pts,
             turn=args.turn,
             tread_pitch=args.tread_pitch,
             tread_pitch_sd=args.sd_tread_pitch,
@@ -620,7 +645,9 @@ def _run_measure(args) -> None:
             pixels=args.pixels,
             reverse=args.reverse,
             progress=bar,
+            centerline_name=args.centerline,
         )
+        src.close()
         tb = res.table
         if not (tb["reason"] == "").any():
             counts = tb["reason"].value_counts()
@@ -652,6 +679,7 @@ def _run_measure(args) -> None:
         "turn": res.turn,
         "turn_inferred": res.turn_inferred,
         "reversed": bool(args.reverse),
+        "crs": src.crs,
         "theta_deg_median": float(m["theta_deg"].median()) if len(m) else math.nan,
         "S_median": float(m["S_m"].median()) if len(m) else math.nan,
         "theta_sd_deg_median": float(m["theta_sd_deg"].median()) if len(m) else math.nan,
@@ -663,6 +691,8 @@ def _run_measure(args) -> None:
         out["branch_ambiguous_stations"] = int(m["branch_ambiguous"].sum())
     turn_note = " (inferred from the curvature)" if res.turn_inferred else ""
     lines = [
+        f"photo          {args.image} ({res.georef.pixel_size * 1e3:.2f} mm/px, "
+        f"CRS {src.crs or 'not stated'})",
         f"mark           {fit.curve.length:.2f} m long, {1000 * fit.width:.0f} mm wide, "
         f"radius {out['mean_radius']:.1f} m, turn {res.turn}{turn_note}",
         f"stations       {len(m)} of {len(tb)} measured ({100 * out['coverage']:.0f} %)",
@@ -737,10 +767,11 @@ def _run_report(args) -> None:
         files = write_case_report(case, out)
     files = {k: final / Path(v).relative_to(out) for k, v in files.items()}
     if args.json:
-        print(json.dumps({k: str(v) for k, v in files.items()}, indent=2))
+        print(json.dumps({**{k: str(v) for k, v in files.items()}, "crs": case.crs}, indent=2))
     else:
         for kind, path in files.items():
             print(f"{kind:22s} {path}")
+        print(f"{'CRS':22s} {case.crs or 'none given (a local frame in metres)'}")
 
 
 def _run_demo(args) -> None:
@@ -750,8 +781,67 @@ def _run_demo(args) -> None:
     _run_report(args)
 
 
+# ---------------------------------------------------------------------------
+# yawkit init
+# ---------------------------------------------------------------------------
+
+
+def _add_init(sub) -> None:
+    p = sub.add_parser(
+        "init",
+        help="start a case: a commented case.toml for an orthophoto, ready for the clicks",
+        description=(
+            "Write DIR/case.toml with the photo's georeference (a GeoTIFF's own, a world "
+            "file beside it, --world or --scale-points) and CRS, one [[marks]] table per "
+            "wheel naming the centreline file to click, and copies of the vehicle and tire "
+            "files as DIR/vehicle.toml and DIR/tire.toml. The photo is referenced, not copied."
+        ),
+    )
+    p.add_argument("dir", help="case folder (created)")
+    p.add_argument("--photo", required=True, help="orthophoto (GeoTIFF, or JPEG/PNG/TIFF)")
+    geo = p.add_mutually_exclusive_group()
+    geo.add_argument("--world", help="world file of a photo without its own georeference")
+    geo.add_argument("--scale-points", help="CSV col,row,distance_m (two points)")
+    p.add_argument("--vehicle", help="vehicle TOML, or a built-in name (vw_passat_b5_2003)")
+    p.add_argument("--tire", help="tire TOML, or a built-in name (firestone_firehawk_195_65_r15)")
+    p.add_argument("--wheels", default="FL,FR,RL,RR", help="wheels with marks (FL,FR,RL,RR)")
+    p.add_argument("--id", help="case id (default: the folder name)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing case.toml")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_run_init)
+
+
+def _run_init(args) -> None:
+    from yawkit.io.case_file import WHEELS
+    from yawkit.io.case_init import write_case_template
+
+    wheels = tuple(w.strip().upper() for w in args.wheels.split(",") if w.strip())
+    bad = [w for w in wheels if w not in WHEELS]
+    if bad or not wheels:
+        raise UsageError(f"--wheels: give some of {','.join(WHEELS)}, got {args.wheels!r}")
+    try:
+        case = write_case_template(
+            args.dir,
+            args.photo,
+            vehicle=args.vehicle,
+            tire=args.tire,
+            world=args.world,
+            scale_points=args.scale_points,
+            wheels=wheels,
+            case_id=args.id,
+            force=args.force,
+        )
+    except (ValueError, OSError) as exc:
+        raise UsageError(str(exc)) from None
+    clicks = [str(case.parent / f"centerline_{w}.csv") for w in wheels]
+    out = {"case": str(case), "centerlines_to_click": clicks}
+    lines = [f"wrote {case}", "click the centrelines into:", *(f"  {c}" for c in clicks)]
+    _emit(out, args.json, lines)
+
+
 COMMANDS = [
     _add_demo,
+    _add_init,
     _add_report,
     _add_slip,
     _add_csf,

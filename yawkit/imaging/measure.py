@@ -36,6 +36,7 @@ from yawkit.imaging.centerline import CenterlineFit, MarkNotFoundError, refine_c
 from yawkit.imaging.straighten import Band, straighten
 from yawkit.imaging.striations import REASONS, StriationResult, estimate_striations
 from yawkit.io.georef import Georef, read_world_file
+from yawkit.io.raster import RasterSource, open_raster
 
 if TYPE_CHECKING:  # matplotlib only for the annotation
     from matplotlib.figure import Figure
@@ -51,6 +52,11 @@ THETA_SUSPECT_DEG = 95.0
 #: Last-third over first-third curvature below which a mark "opens out" along
 #: the clicks (a yaw mark tightens along the direction of travel).
 OPENING_SUSPECT = 1.0
+
+#: margin round the clicked centreline of the window read from a raster source [m]:
+#: the refinement searches about 0.4 m either side (half the widest mark, the
+#: click offset and a few pixels), the spline through sparse clicks may bow out
+WINDOW_MARGIN = 1.0
 
 TABLE_COLUMNS = (
     "s_m",
@@ -136,6 +142,27 @@ def _load_image(image) -> tuple[np.ndarray, str]:
     return arr, "image"
 
 
+def _image_and_georef(image, georef):
+    """(raster source or None, grey array or None, name, Georef, (H, W)) of the input."""
+    src = open_raster(image) if isinstance(image, (str, Path)) else image
+    if isinstance(src, RasterSource):
+        if georef is None and src.georef is None:
+            raise ValueError(f"{src.name}: no embedded georeference; give a world file or scale")
+        geo = _load_georef(src.georef if georef is None else georef)
+        return src, None, src.name, geo, src.shape
+    img, name = _load_image(image)
+    return None, img, name, _load_georef(georef), img.shape
+
+
+def _window(src: RasterSource, image, pts: np.ndarray, geo: Georef):
+    """The grey window round the points and its Georef; closes a source opened here."""
+    try:
+        return src.window_around(pts, WINDOW_MARGIN, geo)
+    finally:
+        if src is not image:  # opened here from a path
+            src.close()
+
+
 def _load_georef(georef) -> Georef:
     if isinstance(georef, Georef):
         g = georef
@@ -147,15 +174,16 @@ def _load_georef(georef) -> Georef:
     return g
 
 
-def _load_centerline(centerline, georef: Georef, pixels: bool) -> tuple[np.ndarray, str]:
+def _load_centerline(
+    centerline, georef: Georef, pixels: bool, name: str | None = None
+) -> tuple[np.ndarray, str]:
     if isinstance(centerline, (str, Path)):
-        from yawkit.io.tables import read_xy_csv
+        from yawkit.io.centerlines import read_centerline
 
-        name = str(centerline)
-        cols = ("col", "row") if pixels else ("x", "y")
-        pts = read_xy_csv(centerline, columns=cols, min_points=2)
+        name = name or str(centerline)
+        pts = read_centerline(centerline, pixels=pixels)
     else:
-        name = "centerline"
+        name = name or "centerline"
         pts = np.atleast_2d(np.asarray(centerline, float))
         if pts.ndim != 2 or pts.shape[1] != 2:
             raise ValueError(f"{name}: expected (N, 2) points, got shape {pts.shape}")
@@ -271,16 +299,21 @@ def measure(
     min_spacing_px: float = 5.0,
     reverse: bool = False,
     progress: Callable[[str, float], None] | None = None,
+    centerline_name: str | None = None,
 ) -> MeasureResult:
     """Measure striation angle theta and pitch S along one yaw mark.
 
     Parameters
     ----------
-    image : str, Path or ndarray
-        Orthophoto file (JPEG/PNG/TIFF, read with EXIF orientation ignored)
-        or a grey / BGR array.
-    georef : Georef, str or Path
-        Georeference, or the path of a world file.
+    image : str, Path, RasterSource or ndarray
+        Orthophoto file (JPEG/PNG/GeoTIFF, read with EXIF orientation
+        ignored), an opened :class:`~yawkit.io.raster.RasterSource` or a grey
+        / BGR array. From a file or a raster source only the window round the
+        centreline is read (:data:`WINDOW_MARGIN`), so a GeoTIFF's size does
+        not matter; ``result.image`` and ``result.georef`` are then that window's.
+    georef : Georef, str, Path or None
+        Georeference, or the path of a world file; None takes the GeoTIFF's
+        embedded one.
     centerline : str, Path or (N, 2) array_like
         Rough centreline in travel order: world x, y [m] (or pixel col, row
         with ``pixels=True``); a CSV path or an array. N >= 2.
@@ -310,6 +343,8 @@ def measure(
         in reverse order.
     progress : callable, optional
         ``progress(stage, fraction)`` for long work.
+    centerline_name : str, optional
+        Name of the centreline in messages (e.g. the file its points came from).
 
     Returns
     -------
@@ -342,12 +377,13 @@ def measure(
     if tread_pitch is not None and not (np.isfinite(tread_pitch) and tread_pitch > 0):
         raise ValueError(f"tread pitch must be positive, got {tread_pitch}")
     report("reading", 0.0)
-    img, img_name = _load_image(image)
-    geo = _load_georef(georef)
-    pts, cl_name = _load_centerline(centerline, geo, pixels)
+    src, img, img_name, geo, shape = _image_and_georef(image, georef)
+    pts, cl_name = _load_centerline(centerline, geo, pixels, centerline_name)
     if reverse:
         pts = pts[::-1].copy()
-    _check_inside(pts, geo, img.shape, cl_name, img_name)
+    _check_inside(pts, geo, shape, cl_name, img_name)
+    if src is not None:  # only the window round the clicks is read
+        img, geo = _window(src, image, pts, geo)
     px = geo.pixel_size
     origin = np.round(pts[0])
     report("centreline", 0.0)

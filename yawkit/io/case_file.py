@@ -20,7 +20,8 @@ Layout (every path is relative to the case file)::
     image = "orthophoto.jpg"
     world = "orthophoto.jgw"    # or: scale_points = "scale.csv" (col,row,distance_m);
                                 # a GeoTIFF (.tif/.tiff) may give neither
-    crs = "EPSG:32634"          # optional: the CRS of the plan frame
+    crs = "EPSG:32634"          # optional: the CRS of the plan frame; a GeoTIFF's own
+                                # is taken when absent (and must agree when given)
 
     [[marks]]                   # one table per measured mark
     wheel = "FR"                # FL, FR, RL, RR
@@ -126,6 +127,8 @@ class CaseSource:
     marks : tuple of MarkSpec
     raw : dict
         The parsed TOML, as read.
+    crs : str or None
+        The photo's CRS: ``photo.crs``, else a GeoTIFF's own (with ``analysis``).
     """
 
     path: Path
@@ -140,6 +143,7 @@ class CaseSource:
     scale_points: Path | None
     marks: tuple[MarkSpec, ...]
     raw: dict = field(default_factory=dict, repr=False, compare=False)
+    crs: str | None = None
 
 
 def _path(base: Path, value: str) -> Path:
@@ -190,6 +194,11 @@ def read_case_source(path, analysis: bool = True) -> CaseSource:
             world = check(where, "photo.world", _path(base, spec.photo.world))
         if spec.photo.scale_points is not None:
             scale = check(where, "photo.scale_points", _path(base, spec.photo.scale_points))
+    crs = spec.photo.crs if spec.photo is not None else None
+    if analysis:  # the format by its bytes, a GeoTIFF's own georeference and CRS
+        from yawkit.io.raster import photo_crs
+
+        crs = photo_crs(image, crs, world is not None or scale is not None, where)
     marks = tuple(
         MarkSpec(
             wheel=m.wheel,
@@ -221,6 +230,7 @@ def read_case_source(path, analysis: bool = True) -> CaseSource:
         scale_points=scale,
         marks=marks,
         raw=data,
+        crs=crs,
     )
 
 
