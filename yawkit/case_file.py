@@ -10,12 +10,14 @@ parses the file a second time. The layout is in :mod:`yawkit.io.case_file`.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
 from yawkit.contracts.schema import CaseSchema
 from yawkit.io.case_file import WHEELS, CaseSource, MarkSpec, read_case_source
+from yawkit.io.raster import photo_crs
 from yawkit.tire.params import TireParams
 from yawkit.vehicle.maneuver import Maneuver
 from yawkit.vehicle.params import VehicleParams
@@ -129,6 +131,10 @@ def load_case_file(path) -> CaseFile:
         missing section, a file not found, or parameters that disagree.
     """
     src = read_case_source(path, analysis=True)
+    # the photo's format by its bytes, a GeoTIFF's own georeference and CRS; here, not in
+    # io.case_file, so that `yawkit simulate`'s reader needs no image library
+    given = src.world is not None or src.scale_points is not None
+    src = dataclasses.replace(src, crs=photo_crs(src.image, src.crs, given, str(src.path)))
     sim = case_from_source(src)
     spec = src.schema
     return CaseFile(

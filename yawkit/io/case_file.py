@@ -128,7 +128,8 @@ class CaseSource:
     raw : dict
         The parsed TOML, as read.
     crs : str or None
-        The photo's CRS: ``photo.crs``, else a GeoTIFF's own (with ``analysis``).
+        The photo's CRS as the case gives it (``photo.crs``); the analysis
+        (:func:`yawkit.case_file.load_case_file`) takes a GeoTIFF's own when absent.
     """
 
     path: Path
@@ -194,11 +195,6 @@ def read_case_source(path, analysis: bool = True) -> CaseSource:
             world = check(where, "photo.world", _path(base, spec.photo.world))
         if spec.photo.scale_points is not None:
             scale = check(where, "photo.scale_points", _path(base, spec.photo.scale_points))
-    crs = spec.photo.crs if spec.photo is not None else None
-    if analysis:  # the format by its bytes, a GeoTIFF's own georeference and CRS
-        from yawkit.io.raster import photo_crs
-
-        crs = photo_crs(image, crs, world is not None or scale is not None, where)
     marks = tuple(
         MarkSpec(
             wheel=m.wheel,
@@ -230,7 +226,7 @@ def read_case_source(path, analysis: bool = True) -> CaseSource:
         scale_points=scale,
         marks=marks,
         raw=data,
-        crs=crs,
+        crs=spec.photo.crs if spec.photo is not None else None,
     )
 
 
