@@ -87,9 +87,10 @@ def test_marks_with_photo_writes_overlay(capsys, case):
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--p-percent", "150"], "p_percent"),
+        (["--p-percent", "150"], "argument --p-percent: must lie in [0, 100] %, got 150.0"),
         (["--photo", "x.png"], "--photo and --world go together"),
-        (["--mu", "-1"], "--mu must not be negative"),
+        (["--mu", "-1"], "argument --mu: must lie in (0.05, 1.5], got -1.0"),
+        (["--mu", "0"], "argument --mu: must lie in (0.05, 1.5], got 0.0"),
     ],
 )
 def test_marks_bad_arguments_exit_2(capsys, case, extra, message):

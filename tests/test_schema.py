@@ -424,3 +424,24 @@ def test_the_mark_models_tire_reader_is_the_schema(write_case, change, needle):
     with pytest.raises(ValueError) as exc:
         tread_from_mapping(tire, "tire.toml")
     _one_line(exc, "tire.toml", needle)
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        # --step 1e-6 used to hang the measurement
+        (["measure", "x.jpg", "--world", "x.jgw", "--centerline", "c.csv", "--step", "1e-6"],
+         "argument --step: must lie in [0.005, 5] m, got 1e-06"),
+        (["slip", "--theta-deg", "35", "--mark-pitch", "0.041", "--tread-pitch", "32.65"],
+         "argument --tread-pitch: 32.65 looks like millimetres; give metres"),
+        (["csf", "--chord", "20", "--middle-ordinate", "1.2", "--mu", "50"],
+         "argument --mu: must lie in (0.05, 1.5], got 50.0"),
+    ],
+)  # fmt: skip
+def test_cli_flags_have_the_schemas_ranges(tmp_path, capsys, argv, needle):
+    with pytest.raises(SystemExit) as exit_:  # argparse refuses the flag
+        main([*argv, *(["--out", str(tmp_path / "o.csv")] if argv[0] == "measure" else [])])
+    code = exit_.value.code
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and needle in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "o.csv").exists()

@@ -55,6 +55,22 @@ def _nonneg(name: str) -> Callable[[str], float]:
     return check
 
 
+def _declared(model_name: str, key: str, name: str) -> Callable[[str], float]:
+    """A flag with the type and range its key has in the schema (yawkit.contracts.schema)."""
+    parse = _finite(name)
+
+    def check(text: str) -> float:
+        from yawkit.contracts import schema
+        from yawkit.contracts.base import check_value
+
+        try:
+            return check_value(getattr(schema, model_name), key, parse(text), name)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc).removeprefix(f"{name}: ")) from None
+
+    return check
+
+
 def _json_value(x):
     """JSON-safe scalar: NaN and inf become null, numpy scalars become floats."""
     if isinstance(x, (np.floating, float)):
@@ -155,7 +171,7 @@ def _add_slip(sub) -> None:
     )
     p.add_argument(
         "--tread-pitch",
-        type=_finite("--tread-pitch"),
+        type=_declared("MarkSchema", "tread_pitch", "--tread-pitch"),
         required=True,
         help="tread shoulder block pitch T on the tire [m]",
     )
@@ -282,7 +298,12 @@ def _add_csf(sub) -> None:
         type=_finite("--middle-ordinate"),
         help="middle ordinate M [m] (with --chord)",
     )
-    p.add_argument("--mu", type=_finite("--mu"), required=True, help="friction coefficient [-]")
+    p.add_argument(
+        "--mu",
+        type=_declared("RoadSchema", "mu", "--mu"),
+        required=True,
+        help="friction coefficient [-]",
+    )
     p.add_argument("--g", type=_finite("--g"), default=G, help=f"gravity [m/s^2] ({G})")
     p.add_argument("--sd-chord", type=_nonneg("--sd-chord"), default=0.0)
     p.add_argument("--sd-middle-ordinate", type=_nonneg("--sd-middle-ordinate"), default=0.0)
@@ -364,13 +385,13 @@ def _add_marks(sub) -> None:
     )
     p.add_argument(
         "--p-percent",
-        type=_finite("--p-percent"),
+        type=_declared("DepositionSchema", "p_percent", "--p-percent"),
         default=95.0,
         help="mark where |Fy| >= p%% of mu Fz (eq. 18) [%%] (95)",
     )
     p.add_argument(
         "--mu",
-        type=_nonneg("--mu"),
+        type=_declared("RoadSchema", "mu", "--mu"),
         default=None,
         help="friction coefficient for eq. (18) [-] (default: the WheelTrack's mu column)",
     )
@@ -581,7 +602,9 @@ def _add_measure(sub) -> None:
         help="direction of the curve (default: inferred from the curvature)",
     )
     p.add_argument(
-        "--tread-pitch", type=_finite("--tread-pitch"), help="tread shoulder block pitch T [m]"
+        "--tread-pitch",
+        type=_declared("MarkSchema", "tread_pitch", "--tread-pitch"),
+        help="tread shoulder block pitch T [m]",
     )
     p.add_argument(
         "--sd-tread-pitch", type=_nonneg("--sd-tread-pitch"), default=0.0, help="SD of T [m]"
@@ -597,7 +620,12 @@ def _add_measure(sub) -> None:
         action="store_true",
         help="the centreline's points run against the direction of travel: reverse them",
     )
-    p.add_argument("--step", type=_finite("--step"), default=0.1, help="station step [m] (0.1)")
+    p.add_argument(
+        "--step",
+        type=_declared("MarkSchema", "step", "--step"),
+        default=0.1,
+        help="station step [m] (0.1)",
+    )
     p.add_argument("--out", required=True, help="result CSV, one row per station")
     p.add_argument("--plot", help="write a diagnostic figure (PNG/PDF/SVG)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
