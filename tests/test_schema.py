@@ -445,3 +445,47 @@ def test_cli_flags_have_the_schemas_ranges(tmp_path, capsys, argv, needle):
     err = capsys.readouterr().err.strip()
     assert code == 2 and needle in err and len(err.splitlines()) == 1, err
     assert not (tmp_path / "o.csv").exists()
+
+
+def test_every_number_declares_its_range_and_unit():
+    # "ranges are declared once": every float key of every schema table has both bounds
+    # and a description ending with its unit in brackets ([-] for none), which the
+    # messages quote
+    import inspect
+    import re
+    import typing
+
+    from pydantic import BaseModel
+
+    from yawkit.contracts import base, schema
+
+    def number_kind(ann):
+        for cand in base._unwrap(ann):
+            if cand is float:
+                return "scalar"
+            if typing.get_origin(cand) in (list, tuple):
+                if float in base._unwrap(typing.get_args(cand)[0]):
+                    return "item"
+        return None
+
+    models = [
+        m
+        for m in vars(schema).values()
+        if inspect.isclass(m) and issubclass(m, BaseModel) and m.__module__ == schema.__name__
+    ]
+    assert len(models) > 20
+    missing = []
+    for model in models:
+        for key, info in model.model_fields.items():
+            kind = number_kind(info.annotation)
+            if kind is None:
+                continue
+            if kind == "scalar":
+                b = base._bounds(list(info.metadata)) | base._ann_bounds(info.annotation)
+            else:
+                b = base._ann_bounds(base._item(info.annotation))
+            bounded = ({"ge", "gt"} & set(b)) and ({"le", "lt"} & set(b))
+            unit = re.search(r"\[[^\[\]]+\]\s*$", info.description or "")
+            if not (bounded and unit):
+                missing.append(f"{model.__name__}.{key}")
+    assert not missing, missing

@@ -436,13 +436,12 @@ class TireTread(StrictModel):
     n_blocks: int | None = Field(
         None, ge=1, le=N_BLOCKS_MAX, description="shoulder blocks round the tire"
     )
-    pitch_sequence: (
-        Annotated[
-            list[Pitch],
-            Field(min_length=2, max_length=N_BLOCKS_MAX, description="pitches d_k [m]"),
-        ]
-        | None
-    ) = None
+    pitch_sequence: list[Pitch] | None = Field(
+        None,
+        min_length=2,
+        max_length=N_BLOCKS_MAX,
+        description="shoulder block pitches d_k once round the tire, 5-80 mm each [m]",
+    )
 
     @model_validator(mode="after")
     def _one_tread(self):
