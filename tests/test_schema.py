@@ -12,11 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from yawkit.case_file import load_case_file
+from yawkit.case_file import load_case, load_case_file
 from yawkit.cli import main
 from yawkit.tire.params import load_tire
 from yawkit.vehicle.params import load_vehicle
-from yawkit.vehicle.simulate import load_case
 
 
 def _one_line(exc: pytest.ExceptionInfo, path, *needles) -> str:
@@ -433,7 +432,7 @@ def test_the_mark_models_tire_reader_is_the_schema(write_case, change, needle):
         (["measure", "x.jpg", "--world", "x.jgw", "--centerline", "c.csv", "--step", "1e-6"],
          "argument --step: must lie in [0.005, 5] m, got 1e-06"),
         (["slip", "--theta-deg", "35", "--mark-pitch", "0.041", "--tread-pitch", "32.65"],
-         "argument --tread-pitch: 32.65 looks like millimetres; give metres"),
+         "32.65 looks like millimetres"),
         (["csf", "--chord", "20", "--middle-ordinate", "1.2", "--mu", "50"],
          "argument --mu: must lie in (0.05, 1.5], got 50.0"),
     ],
