@@ -54,6 +54,18 @@ def _nonneg(name: str) -> Callable[[str], float]:
     return check
 
 
+def _positive(name: str) -> Callable[[str], float]:
+    parse = _finite(name)
+
+    def check(text: str) -> float:
+        value = parse(text)
+        if value <= 0:
+            raise argparse.ArgumentTypeError(f"{name} must be positive, got {text!r}")
+        return value
+
+    return check
+
+
 def _json_value(x):
     """JSON-safe scalar: NaN and inf become null, numpy scalars become floats."""
     if isinstance(x, (np.floating, float)):
@@ -322,9 +334,12 @@ def _run_csf(args) -> None:
             from yawkit.io.tables import read_xy_csv
 
             pts = read_xy_csv(args.polyline)
-            est = csf.speed_from_polyline(
-                pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
-            )
+            try:
+                est = csf.speed_from_polyline(
+                    pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
+                )
+            except ValueError as exc:
+                raise ValueError(f"{args.polyline}: {exc}") from None
     except (ValueError, OSError) as exc:
         raise UsageError(str(exc)) from None
     out = est.to_dict()
@@ -369,7 +384,7 @@ def _add_marks(sub) -> None:
     )
     p.add_argument(
         "--mu",
-        type=_nonneg("--mu"),
+        type=_positive("--mu"),
         default=None,
         help="friction coefficient for eq. (18) [-] (default: the WheelTrack's mu column)",
     )
@@ -796,7 +811,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``yawkit`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", UserWarning)
+        # every warning is recorded, never raised; UserWarnings are shown afterwards
+        warnings.simplefilter("always")
         try:
             _run(args)
             code = 0

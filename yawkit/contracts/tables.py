@@ -71,6 +71,10 @@ MARK_INPUT_COLUMNS: tuple[str, ...] = tuple(
 CAR_WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
 _AXLE_WHEEL = re.compile(r"^A[1-9][0-9]?[LR]$")
 
+#: Sign rules of the WheelTrack: a road pushes, never pulls (F_z >= 0; a lifted
+#: wheel has 0), the friction coefficient is not negative, and radii are lengths.
+SIGN_RULES = {"Fz": ">= 0", "mu": ">= 0", "r0": "> 0", "rs": "> 0"}
+
 # |e| of the contact-frame unit vectors may deviate from 1 by this much.
 UNIT_TOL = 1e-3
 
@@ -78,6 +82,18 @@ UNIT_TOL = 1e-3
 def is_wheel_id(name: str) -> bool:
     """True for FL, FR, RL, RR and axle ids ``A1L`` ... ``A99R``."""
     return name in CAR_WHEELS or bool(_AXLE_WHEEL.match(name))
+
+
+def _check_signs(track: pd.DataFrame, source: str) -> None:
+    """Apply :data:`SIGN_RULES`; the message names the column and the first bad row."""
+    for col, what in SIGN_RULES.items():
+        v = track[col].to_numpy()
+        bad = (v < 0 if what == ">= 0" else ~(v > 0)) & np.isfinite(v)
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise ValueError(
+                f"{source}: column {col} must be {what}, got {v[row]:g} in data row {row + 1}"
+            )
 
 
 def validate_wheeltrack(
@@ -145,6 +161,7 @@ def validate_wheeltrack(
                 f"{source}: column {col} has NaN or infinite values ({int(bad.sum())} rows, "
                 f"first in data row {row + 1})"
             )
+    _check_signs(out, source)
     unknown = sorted({w for w in out["wheel"].unique() if not is_wheel_id(w)})
     if unknown:
         raise ValueError(

@@ -144,6 +144,13 @@ class Outputs:
         if path.exists() and not path.is_dir():
             raise OutputError(f"{flag} {path}: exists and is not a folder")
         self._check_target(path, flag)
+        if path.is_dir():
+            for p in path.rglob("*"):  # rglob does not descend into linked folders
+                if p.is_symlink():
+                    raise OutputError(
+                        f"{flag} {path}: holds a symbolic link ({p.relative_to(path)}); yawkit "
+                        "does not write through links: remove it or choose a new folder"
+                    )
         if path.is_dir() and not self.overwrite:
             theirs = [p.name for p in path.iterdir() if p.name != MARKER]
             if theirs and not (path / MARKER).is_file():

@@ -21,6 +21,8 @@ def load_toml(path) -> dict:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: invalid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not a TOML text file (not UTF-8: {exc.reason})") from None
 
 
 def _value(v) -> str:

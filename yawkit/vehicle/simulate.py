@@ -58,6 +58,11 @@ RTOL = 1e-4
 _OUT_CHUNK = 2000  # output samples evaluated per vectorised call
 
 
+#: Most output samples of one run: bounds the memory of a tiny dt_out or a huge
+#: t_end (1e6 samples is 1000 s at 1 kHz, ~1 GB of WheelTrack).
+MAX_OUTPUT_SAMPLES = 1_000_000
+
+
 def check_finite_params(params, what: str) -> None:
     """Refuse a parameter set with a NaN or infinite number in any field.
 
@@ -168,6 +173,12 @@ def simulate(
     """
     if not (np.isfinite(dt_out) and 0 < dt_out <= 0.1):
         raise ValueError(f"dt_out: must lie in (0, 0.1] s, got {dt_out}")
+    n_out = maneuver.t_end / dt_out
+    if not n_out <= MAX_OUTPUT_SAMPLES:
+        raise ValueError(
+            f"t_end / dt_out = {maneuver.t_end:g} s / {dt_out:g} s gives {n_out:.3g} output "
+            f"samples; at most {MAX_OUTPUT_SAMPLES:.0e}: raise dt_out or lower t_end"
+        )
     mdl = make_model(vehicle, tire, maneuver, model)
     start = mdl.initial_state() if y0 is None else np.asarray(y0, float)
     if start.shape != (mdl.n_state,):
