@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from yawkit.constants import WHEELS
+
 # ---------------------------------------------------------------------------
 # WheelTrack
 # ---------------------------------------------------------------------------
@@ -68,7 +70,7 @@ MARK_INPUT_COLUMNS: tuple[str, ...] = tuple(
 )
 
 #: Wheel ids of a car; other vehicles use ``A<axle><L|R>``, e.g. ``A3L``.
-CAR_WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
+CAR_WHEELS: tuple[str, ...] = WHEELS
 _AXLE_WHEEL = re.compile(r"^A[1-9][0-9]?[LR]$")
 
 #: Sign rules of the WheelTrack: a road pushes, never pulls (F_z >= 0; a lifted
