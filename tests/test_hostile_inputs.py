@@ -13,10 +13,9 @@ For every case the inputs must be unchanged afterwards (no data loss), and
 no case may raise (a traceback) or run out of time (a hang). The last test
 prints the totals by outcome and checks them.
 
-Cases that need the schema layer of issue 14 (unknown keys refused with a
-"did you mean", physical ranges) are in ``WAITING``: they state the correct
-behaviour and are marked ``xfail(strict=True)``, so that they start failing
-the moment they pass and the marker must then be removed.
+The cases include those that the schema layer of issue 14 answers (unknown
+keys refused with a "did you mean", physical ranges): a sweep of every input
+file, whichever part of yawkit reads it.
 """
 
 from __future__ import annotations
@@ -41,7 +40,6 @@ from yawkit.io.output import MARKER
 
 SAMPLE = Path(__file__).resolve().parents[1] / "sample_data" / "passat_step_steer"
 TIME_LIMIT = 30  # [s] per case: a hang is a failure, not a wait
-TIME_LIMIT_WAITING = 3  # [s]: a waiting case that runs on is already known to hang
 TOTALS: Counter = Counter()
 
 
@@ -772,6 +770,47 @@ CASES: list[Case] = [
     E("csf-both-sources", lambda w: _csf(*C, "--polyline", w.cl), "--polyline"),
     OK("csf-chord", lambda w: _csf(*C, "--json")),
     OK("csf-polyline", lambda w: _csf("--polyline", w.cl, "--mu", "0.8", "--fit-chord", "1.5")),
+    # --- found by the sweep, fixed by the schema layer ---------------------------
+    E(
+        "rep-tread-pitch-typo",
+        lambda w: REP(w, sub("tread_pitch = ", "tread_pich = ")),
+        "tread_pich",
+        "did you mean",
+    ),
+    E(
+        "rep-p-percent-typo",
+        lambda w: REP(w, sub("p_percent = ", "p_precent = ")),
+        "p_precent",
+        "did you mean",
+    ),
+    E(
+        "rep-csf-chord-typo",
+        lambda w: REP(w, sub("csf_chord = ", "csf_chrod = ")),
+        "csf_chrod",
+        "did you mean",
+    ),
+    E(
+        "mk-tire-mu0-typo",
+        lambda w: TIRE(w, lambda t: t.replace("mu0 =", "mu_0 =", 1)),
+        "mu_0",
+        "did you mean",
+    ),
+    E("sim-mu-50", lambda w: SIM(w, sub("mu = 0.9", "mu = 50")), "mu"),
+    E("sim-v0-huge", lambda w: SIM(w, sub("v0_km_h = 50.0", "v0_km_h = 1e6")), "v0_km_h"),
+    E("sim-drive-huge", lambda w: SIM(w, sub("drive = [0.0,", "drive = [1e30,")), "drive"),
+    E(
+        "mk-n-blocks-huge",
+        lambda w: TIRE(w, lambda t: t.replace("n_blocks = 64", "n_blocks = 10000000000")),
+        "n_blocks",
+    ),
+    E(
+        "sim-unknown-key",
+        lambda w: SIM(w, sub("t_end = 0.2", "t_end = 0.2\nt_ned = 1")),
+        "t_ned",
+        "did you mean",
+    ),
+    OK("sim-brake-start-default", lambda w: SIM(w, sub("brake_start = 0.1\n", ""))),
+    OK("sim-brake-start-zero", lambda w: SIM(w, sub("brake_start = 0.1", "brake_start = 0"))),
     # --- the command line itself ---------------------------------------------
     E("no-command", lambda w: [], "command"),
     E("unknown-command", lambda w: ["measur"], "measur"),
@@ -784,51 +823,6 @@ def _truncate_case_photo(w: W) -> str:
     data = photo.read_bytes()
     photo.write_bytes(data[: len(data) // 2])
     return str(case)
-
-
-# Cases that need the schema layer (issue 14): the correct behaviour, waiting.
-WAITING: list[Case] = [
-    E(
-        "wait-rep-tread-pitch-typo",
-        lambda w: REP(w, sub("tread_pitch = ", "tread_pich = ")),
-        "tread_pich",
-        "did you mean",
-    ),
-    E(
-        "wait-rep-p-percent-typo",
-        lambda w: REP(w, sub("p_percent = ", "p_precent = ")),
-        "p_precent",
-        "did you mean",
-    ),
-    E(
-        "wait-rep-csf-chord-typo",
-        lambda w: REP(w, sub("csf_chord = ", "csf_chrod = ")),
-        "csf_chrod",
-        "did you mean",
-    ),
-    E(
-        "wait-mk-tire-mu0-typo",
-        lambda w: TIRE(w, lambda t: t.replace("mu0 =", "mu_0 =", 1)),
-        "mu_0",
-        "did you mean",
-    ),
-    E("wait-sim-mu-50", lambda w: SIM(w, sub("mu = 0.9", "mu = 50")), "mu"),
-    E("wait-sim-v0-huge", lambda w: SIM(w, sub("v0_km_h = 50.0", "v0_km_h = 1e6")), "v0_km_h"),
-    E("wait-sim-drive-huge", lambda w: SIM(w, sub("drive = [0.0,", "drive = [1e30,")), "drive"),
-    E(
-        "wait-mk-n-blocks-huge",
-        lambda w: TIRE(w, lambda t: t.replace("n_blocks = 64", "n_blocks = 10000000000")),
-        "n_blocks",
-    ),
-    E(
-        "wait-sim-unknown-key",
-        lambda w: SIM(w, sub("t_end = 0.2", "t_end = 0.2\nt_ned = 1")),
-        "t_ned",
-        "did you mean",
-    ),
-    OK("wait-sim-brake-start-default", lambda w: SIM(w, sub("brake_start = 0.1\n", ""))),
-    OK("wait-sim-brake-start-zero", lambda w: SIM(w, sub("brake_start = 0.1", "brake_start = 0"))),
-]
 
 
 # ---------------------------------------------------------------------------
@@ -893,27 +887,13 @@ def test_hostile_input(case, base, tmp_path, capsys):
     assert outcome in ("clean error", "accepted"), f"{case.id}: {outcome}"
 
 
-@pytest.mark.parametrize(
-    "case",
-    [
-        pytest.param(c, marks=pytest.mark.xfail(strict=True, reason="waits for the schema layer"))
-        for c in WAITING
-    ],
-    ids=[c.id for c in WAITING],
-)
-def test_hostile_input_waiting_for_the_schema(case, base, tmp_path, capsys):
-    outcome = _run_case(case, base, tmp_path, capsys, TIME_LIMIT_WAITING)
-    TOTALS["waiting: " + outcome.split(":")[0].split(" (")[0]] += 1
-    assert outcome in ("clean error", "accepted"), f"{case.id}: {outcome}"
-
-
 def test_zz_sweep_totals(capsys):
     """Print the sweep's totals; every case of CASES ran and ended clean."""
-    n = len(CASES) + len(WAITING)
     with capsys.disabled():
-        print(f"\nhostile-input sweep: {n} inputs ({len(CASES)} live, {len(WAITING)} waiting)")
+        print(f"\nhostile-input sweep: {len(CASES)} inputs")
         for outcome, count in sorted(TOTALS.items()):
             print(f"  {outcome:40s} {count:4d}")
-    assert len(CASES) + len(WAITING) >= 150
-    if sum(v for k, v in TOTALS.items() if not k.startswith("waiting")) == len(CASES):
+    assert len(CASES) >= 150
+    assert len({c.id for c in CASES}) == len(CASES)  # every case named once
+    if sum(TOTALS.values()) == len(CASES):  # the whole sweep ran (not a -k selection)
         assert TOTALS["clean error"] + TOTALS["accepted"] == len(CASES)

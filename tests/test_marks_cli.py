@@ -89,7 +89,7 @@ def test_marks_with_photo_writes_overlay(capsys, case):
     [
         (["--p-percent", "150"], "p_percent"),
         (["--photo", "x.png"], "--photo and --world go together"),
-        (["--mu", "-1"], "--mu must not be negative"),
+        (["--mu", "-1"], "--mu must be positive"),
     ],
 )
 def test_marks_bad_arguments_exit_2(capsys, case, extra, message):
@@ -104,7 +104,7 @@ def test_marks_bad_files_exit_2(capsys, case):
     bad = tmp / "bad.toml"
     bad.write_text("[geometry]\nr0 = 0.3\n")
     code, _, err = run(capsys, "marks", wheels, "--tire", bad, "--out", tmp / "o")
-    assert code == 2 and "bad.toml: missing [vertical] c_R" in err
+    assert code == 2 and "bad.toml: [vertical]: missing section" in err
     broken = tmp / "w.csv"
     broken.write_text(wheels.read_text().replace(",FR,", ",ZZ,"))
     code, _, err = run(capsys, "marks", broken, "--tire", tire, "--out", tmp / "o")

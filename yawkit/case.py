@@ -98,7 +98,7 @@ def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict
             turn=m.turn,
             step=m.step,
             pixels=m.pixels,
-            reverse=bool(getattr(m, "reverse", False)),  # the mark's ``reverse = true``
+            reverse=m.reverse,
         )
     return out
 

@@ -397,11 +397,22 @@ def _add_marks(sub) -> None:
     p.set_defaults(func=_run_marks)
 
 
+def _tread_file(path) -> dict:
+    """A tire file for ``marks``, checked by the schema: a whole tire file, or its tread alone."""
+    from yawkit.contracts.base import validate
+    from yawkit.contracts.schema import TireSchema, TreadFileSchema
+    from yawkit.io.tomlio import load_toml
+
+    data = load_toml(path)
+    small = set(data) <= {"meta", "geometry", "vertical", "tread"}
+    validate(TreadFileSchema if small else TireSchema, data, str(path))
+    return data
+
+
 def _run_marks(args) -> None:
     from yawkit.io.dxf import write_markset_dxf
     from yawkit.io.markset_csv import read_wheeltrack_csv, write_striations_csv
     from yawkit.io.output import Outputs
-    from yawkit.io.tomlio import load_toml
     from yawkit.marks import deposit_marks, tread_from_mapping
 
     if (args.photo is None) != (args.world is None):
@@ -409,7 +420,7 @@ def _run_marks(args) -> None:
     final = Path(args.out) if args.out else None
     with Outputs([args.wheels, args.tire, args.photo, args.world], args.overwrite) as outs:
         out = outs.folder(args.out, "--out")
-        tread = tread_from_mapping(load_toml(args.tire), source=args.tire)
+        tread = tread_from_mapping(_tread_file(args.tire), source=args.tire)
         track = read_wheeltrack_csv(args.wheels)
         image = georef = None
         if args.photo is not None:  # read before anything is written

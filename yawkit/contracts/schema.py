@@ -154,6 +154,9 @@ class MarkSchema(StrictModel):
     )
     tread_pitch_sd: float = Field(0.0, ge=0.0, le=0.01, description="standard uncertainty of T [m]")
     step: float = Field(0.1, ge=0.005, le=5.0, description="station step along the mark [m]")
+    reverse: bool = Field(
+        False, description="true: the centreline's points run against the direction of travel"
+    )
 
 
 class FileRef(StrictModel):
@@ -485,6 +488,19 @@ class TireRolling(StrictModel):
     f_R: float = Field(0.01, ge=0.0, le=0.1, description="rolling resistance coefficient [-]")
 
 
+def _uniform_pitch_in_range(spec):
+    """A uniform tread's pitch 2 pi r0 / n (eq. 13) must be a tread pitch."""
+    n = spec.tread.n_blocks
+    if n is not None:
+        pitch = 2.0 * math.pi * spec.geometry.r0 / n  # eq. (13)
+        if not PITCH_MIN <= pitch <= PITCH_MAX:
+            raise ValueError(
+                f"tread.n_blocks: {n} blocks give a pitch 2 pi r0 / n = {pitch * 1e3:.1f} mm, "
+                f"outside {PITCH_MIN * 1e3:g}-{PITCH_MAX * 1e3:g} mm"
+            )
+    return spec
+
+
 class TireSchema(StrictModel):
     """A TMeasy tire parameter file (see :mod:`yawkit.tire.params`)."""
 
@@ -502,12 +518,30 @@ class TireSchema(StrictModel):
 
     @model_validator(mode="after")
     def _uniform_pitch_in_range(self):
-        n = self.tread.n_blocks
-        if n is not None:
-            pitch = 2.0 * math.pi * self.geometry.r0 / n  # eq. (13)
-            if not PITCH_MIN <= pitch <= PITCH_MAX:
-                raise ValueError(
-                    f"tread.n_blocks: {n} blocks give a pitch 2 pi r0 / n = {pitch * 1e3:.1f} mm, "
-                    f"outside {PITCH_MIN * 1e3:g}-{PITCH_MAX * 1e3:g} mm"
-                )
-        return self
+        return _uniform_pitch_in_range(self)
+
+
+class TreadVertical(StrictModel):
+    """``[vertical]`` of a tread file: c_R only is needed (the rest as in a tire file)."""
+
+    c_R: float = Field(ge=1e4, le=1e7, description="radial stiffness [N/m]")
+    d_R: float | None = Field(None, ge=0.0, le=1e5, description="radial damping [N s/m]")
+    c_z_nom: float | None = Field(None, ge=1e4, le=1e7, description="at Fz_nom [N/m]")
+    c_z_2nom: float | None = Field(None, ge=1e4, le=1e7, description="at 2 Fz_nom [N/m]")
+
+
+class TreadFileSchema(StrictModel):
+    """The tread of a tire (``yawkit marks --tire``): what the Section 5 model needs.
+
+    A full tire file (:class:`TireSchema`) serves as well; this is the small
+    file with ``[geometry] r0``, ``[vertical] c_R`` and ``[tread]`` alone.
+    """
+
+    meta: TireMeta | None = None
+    geometry: TireGeometry
+    vertical: TreadVertical
+    tread: TireTread
+
+    @model_validator(mode="after")
+    def _uniform_pitch_in_range(self):
+        return _uniform_pitch_in_range(self)

@@ -30,6 +30,7 @@ Layout (every path is relative to the case file)::
     tread_pitch = 0.031         # optional T [m], 0.005-0.08; default: the tire's mean pitch
     tread_pitch_sd = 0.0005     # optional SD of T [m]
     step = 0.1                  # optional station step [m]
+    reverse = false             # true: the clicks run against the direction of travel
 
     [vehicle]  file = "vehicle.toml"
     [tire]     file = "tire.toml"
@@ -89,6 +90,7 @@ class MarkSpec:
     tread_pitch: float | None = None
     tread_pitch_sd: float = 0.0
     step: float = 0.1
+    reverse: bool = False
 
     def tread_pitch_or(self, default: float) -> float:
         """The mark's own T [m], or ``default`` when the case gives none."""
@@ -189,6 +191,7 @@ def read_case_source(path, analysis: bool = True) -> CaseSource:
             tread_pitch=m.tread_pitch,
             tread_pitch_sd=m.tread_pitch_sd,
             step=m.step,
+            reverse=m.reverse,
         )
         for i, m in enumerate(spec.marks)
     )
