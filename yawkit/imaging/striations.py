@@ -560,6 +560,290 @@ def _run_cycles(phase: np.ndarray, j0: int, j1: int, h: float, per: float) -> fl
     return (p1 - p0) / (2 * np.pi)
 
 
+@dataclass(frozen=True)
+class StriationSettings:
+    """Tuning constants of :func:`estimate_striations`, in one documented place.
+
+    Attributes
+    ----------
+    pitch_range : (float, float)
+        Range of perpendicular stripe spacings searched for [m].
+    min_spacing_px : float
+        Smallest perpendicular spacing reported [px]; below it a station is
+        NaN with reason ``spacing_below_limit``. The spectral search starts at
+        0.8 of it (below: JPEG blocks and aliasing).
+    theta_window, pitch_window : float or None
+        Window lengths for theta and S [m]; None: ``theta_stripes`` stripes
+        for theta (clipped to ``theta_window_clip``) and ``pitch_window_default``
+        for S (about one tire revolution, so the pitch sequence is averaged),
+        both at most the mark length.
+    n_iter : int
+        Dense refinement passes.
+    theta_stripes : float
+        Default theta window in stripe pitches.
+    theta_window_clip : (float, float)
+        Bounds of the default theta window [m].
+    pitch_window_default : float
+        Default S window [m].
+    group_height : float
+        Height of one row group of the band in the dense pass [m]; 4 to 16
+        groups across the band.
+    prior_window : float
+        Window of the spectral prior [m] (at most the mark length).
+    """
+
+    pitch_range: tuple[float, float] = (0.006, 0.12)
+    min_spacing_px: float = 5.0
+    theta_window: float | None = None
+    pitch_window: float | None = None
+    n_iter: int = 3
+    theta_stripes: float = 15.0
+    theta_window_clip: tuple[float, float] = (0.3, 1.0)
+    pitch_window_default: float = 2.0
+    group_height: float = 0.012
+    prior_window: float = 0.75
+
+
+@dataclass
+class _Band:
+    """Stage 1 output: the normalised band, its prior and the window lengths."""
+
+    y: np.ndarray
+    valid: np.ndarray
+    col_ok: np.ndarray
+    c: np.ndarray
+    k: np.ndarray
+    s_med: float
+    W_t: float
+    W_s: float
+    n_groups: int
+    h: float  # column (and row) step [m]
+    u0: float  # arc length of the first column [m]
+
+
+class _WindowSums:
+    """Stage 3: cumulative sums over the dense estimates, for any window of columns."""
+
+    def __init__(self, st, coh: np.ndarray, col_ok: np.ndarray):
+        self.st = st
+        self.cz = _csum(st.Z * coh[None, :])
+        self.cb2 = _csum((np.abs(st.b) ** 2) * coh)
+        self.cbc = _csum((np.abs(st.b) ** 2) * coh * st.c)
+        self.ccoh = _csum(coh.astype(float))
+        self.cimg = _csum(col_ok.astype(float))
+        # regressors vary slowly: use window means of x weighted by |Z|
+        self.cx = _csum(st.x * np.abs(st.Z) * coh[None, :])
+        self.cax = _csum(np.abs(st.Z) * coh[None, :])
+
+    def shear_at(self, j0: int, j1: int) -> tuple[float, float]:
+        """theta shear estimate from the sums of Z over [j0, j1), and its information."""
+        zs = self.cz[:, j1] - self.cz[:, j0]
+        q = np.abs(zs)
+        xm = (self.cx[:, j1] - self.cx[:, j0]) / np.maximum(
+            self.cax[:, j1] - self.cax[:, j0], 1e-12
+        )
+        psi = np.angle(zs)
+        kmean = float(np.mean(self.st.k[j0:j1]))
+        info = float(np.sum(q * xm * xm)) * 2 * np.pi * kmean
+        if info <= 0:
+            return np.nan, 0.0
+        return -float(np.sum(q * xm * psi)) / info, info
+
+    def cot_at(self, j0: int, j1: int) -> float:
+        """Amplitude-weighted mean cot theta of the dense estimates over [j0, j1)."""
+        return (self.cbc[j1] - self.cbc[j0]) / max(self.cb2[j1] - self.cb2[j0], 1e-12)
+
+
+def _prepare_band(data, valid, u, v, cfg: StriationSettings) -> _Band | None:
+    """Stage 1: normalise the band, find the stripe prior, choose the windows.
+
+    None when the band shows no periodic stripes at all.
+    """
+    h = float(u[1] - u[0])
+    L = float(u[-1] - u[0])
+    valid = valid & np.isfinite(data)
+    col_ok = valid.mean(axis=0) > 0.5
+    y = normalise_band(data, valid, h, 0.05)
+    p_lo = max(cfg.pitch_range[0], 0.8 * cfg.min_spacing_px * h)  # below: JPEG blocks, aliasing
+    prior_win = min(cfg.prior_window, max(L, 0.1))
+    prior = track_prior(spectral_prior(y, h, prior_win, (p_lo, cfg.pitch_range[1])))
+    pc = _prior_curves(prior, u)
+    if pc is None:
+        return None
+    c, k = pc
+    s_med = float(np.median(1.0 / prior.k[prior.ok]))
+    # second normalisation with a high-pass matched to the pitch
+    y = normalise_band(data, valid, h, float(np.clip(0.8 * s_med, 0.03, 0.1)))
+    W_t = cfg.theta_window or float(np.clip(cfg.theta_stripes * s_med, *cfg.theta_window_clip))
+    W_s = cfg.pitch_window or cfg.pitch_window_default
+    W_t, W_s = min(W_t, L), min(max(W_s, W_t), L)
+    n_groups = int(np.clip(round(len(v) * h / cfg.group_height), 4, 16))
+    return _Band(y, valid, col_ok, c, k, s_med, W_t, W_s, n_groups, h, float(u[0]))
+
+
+def _refine_dense(band: _Band, v, h: float, cfg: StriationSettings, done):
+    """Stage 2: iterate the dense pass on cot theta (c) and the wavenumber (k)."""
+    c, k = band.c, band.k
+    for it in range(cfg.n_iter):
+        sep = 4 if it < cfg.n_iter - 1 else band.n_groups
+        _, dc, dk = _dense_pass(
+            band.y, band.valid, v, h, c, k, band.n_groups, band.W_t / 3, band.s_med, sep
+        )
+        dc = np.where(np.isfinite(dc), np.clip(dc, -0.5, 0.5), 0.0)
+        c = c + dc
+        k = np.clip(
+            k + np.where(np.isfinite(dk), dk, 0.0),
+            0.5 / cfg.pitch_range[1],
+            2.0 / cfg.pitch_range[0],
+        )
+        done(0.1 + 0.6 * (it + 1) / cfg.n_iter)
+    st, _, _ = _dense_pass(
+        band.y, band.valid, v, h, c, k, band.n_groups, band.W_t / 3, band.s_med, band.n_groups,
+        False,
+    )  # fmt: skip
+    return st
+
+
+def _theta_at(sums: _WindowSums, s: float, L: float, band: _Band, col) -> dict | str:
+    """Stage 4a: theta at one station with its block (sandwich) SD, or a reason."""
+    s_med, W_t = band.s_med, band.W_t
+    a, b = _window(s, L, W_t, max(6 * s_med, 0.5 * W_t))
+    u0 = band.u0
+    j0, j1 = col(a + u0), col(b + u0)
+    if j1 - j0 < 4 or (sums.cimg[j1] - sums.cimg[j0]) < 0.5 * (j1 - j0):
+        return "outside_image"
+    ncoh = sums.ccoh[j1] - sums.ccoh[j0]
+    h = band.h
+    if ncoh * h < max(6 * s_med, 0.25 * W_t):
+        return "no_striations" if ncoh * h < 2 * s_med else "window_too_short"
+    # the station itself must see striations, not only its window's ends
+    c0, c1 = col(s - 1.5 * s_med + u0), col(s + 1.5 * s_med + u0)
+    if sums.ccoh[c1] - sums.ccoh[c0] < 0.5 * max(c1 - c0, 1):
+        return "no_striations"
+    dcw, _ = sums.shear_at(j0, j1)
+    if not np.isfinite(dcw):
+        return "no_striations"
+    capp = (sums.cbc[j1] - sums.cbc[j0]) / (sums.cb2[j1] - sums.cb2[j0])
+    theta = np.arctan2(1.0, capp + dcw)  # in (0, pi)
+    # block (sandwich) uncertainty of the shear
+    nb = int(np.clip((j1 - j0) * h / max(2 * s_med, 0.04), 4, 12))
+    eb = np.linspace(j0, j1, nb + 1).astype(int)
+    est, inf_b = [], []
+    for b0, b1 in pairwise(eb):
+        if sums.ccoh[b1] - sums.ccoh[b0] < 0.5 * (b1 - b0):
+            continue
+        d_b, i_b = sums.shear_at(b0, b1)
+        if np.isfinite(d_b) and i_b > 0:
+            est.append(sums.cot_at(b0, b1) + d_b)
+            inf_b.append(i_b)
+    theta_sd = np.nan
+    if len(est) >= 3:
+        est, inf_b = np.array(est), np.array(inf_b)
+        wts = inf_b / inf_b.sum()
+        mean_b = float(np.sum(wts * est))
+        var_c = float(np.sum(wts**2 * (est - mean_b) ** 2)) * len(est) / (len(est) - 1)
+        theta_sd = np.sqrt(var_c) * np.sin(theta) ** 2  # d theta / d c = -sin^2
+    return {
+        "theta": theta,
+        "theta_sd": theta_sd,
+        "len_t": ncoh * h,
+        # window shifted at the ends: bias allowance from the local theta gradient
+        "bias_t": abs(0.5 * (a + b) - s),
+        "qual": float(ncoh / max(j1 - j0, 1)),
+    }
+
+
+def _pitch_at(s: float, L: float, band: _Band, count, col) -> dict:
+    """Stage 4b: S at one station by counting stripes over the coherent runs.
+
+    A dict with ``reason`` when the window holds too few stripes.
+    """
+    phase_c, segments, cnt_mask, edge, n_u = count
+    s_med, W_s, h = band.s_med, band.W_s, band.h
+    a2, b2w = _window(s, L, W_s, W_s)  # full length: the pitch sequence must average out
+    bias_S = abs(0.5 * (a2 + b2w) - s)
+    k0, k1 = col(a2 + band.u0), col(b2w + band.u0)
+    tot_len, tot_cyc, subs = 0.0, 0.0, []
+    for r0, r1 in segments:
+        # Near the end of a coherent stretch the low-pass pulls the phase
+        # toward the stronger side; count from one pitch inside it, and
+        # from coherent samples only.
+        q0 = max(r0 + (edge if r0 > 0 else 0), k0)
+        q1 = min(r1 - (edge if r1 < n_u else 0), k1)
+        while q0 < q1 and not cnt_mask[q0]:
+            q0 += 1
+        while q1 > q0 and not cnt_mask[q1 - 1]:
+            q1 -= 1
+        if (q1 - q0) * h < 2.5 * s_med:
+            continue
+        cyc = _run_cycles(phase_c, q0, q1, h, s_med)
+        ln = (q1 - q0 - 1) * h
+        tot_len += ln
+        tot_cyc += cyc
+        # sub-windows of about 4 pitches for the scatter
+        nsub = int(ln / (4 * s_med))
+        if nsub >= 2:
+            es = np.linspace(q0, q1, nsub + 1).astype(int)
+            for e0, e1 in pairwise(es):
+                cy = _run_cycles(phase_c, e0, e1, h, s_med)
+                if cy > 0.5:
+                    subs.append(((e1 - e0 - 1) * h, cy))
+    if tot_cyc < 6 or tot_len < max(6 * s_med, 0.25 * W_s * 0.5):
+        return {"reason": "window_too_short", "bias_S": bias_S}
+    S_sd = np.nan
+    if len(subs) >= 3:
+        ls = np.array([t[0] for t in subs])
+        cs_ = np.array([t[1] for t in subs])
+        ps = ls / cs_
+        # variance of the pooled pitch from sub-window scatter, weighted by length
+        wl = ls / ls.sum()
+        m = float(np.sum(wl * ps))
+        var = float(np.sum(wl**2 * (ps - m) ** 2)) * len(ps) / (len(ps) - 1)
+        S_sd = np.sqrt(var)
+    return {
+        "S": tot_len / tot_cyc,
+        "S_sd": S_sd,
+        "len_S": tot_len,
+        "n": round(tot_cyc),
+        "bias_S": bias_S,
+    }
+
+
+def _finalise(stations, r: dict, band: _Band, h: float, cfg: StriationSettings):
+    """Stage 5: pooled and scatter-based SDs, end-window bias, spacing limit, consistency."""
+    W_t, W_s = band.W_t, band.W_s
+    theta, S, reason = r["theta"], r["S"], r["reason"]
+    # pool the variances over neighbouring stations (within half a window)
+    theta_sd = _pool(stations, r["theta_sd"], 0.5 * W_t)
+    S_sd = _pool(stations, r["S_sd"], 0.5 * W_s)
+    S_sd = _window_scatter_sd(stations, S, S_sd, r["len_S"], W_s)
+    th_glob = _window_scatter_sd(stations, theta, theta_sd, r["len_t"], W_t)
+    theta_sd = np.fmax(theta_sd, th_glob)
+    # bias of shifted end windows: local gradient of theta times the shift
+    if np.isfinite(theta).sum() >= 3:
+        ok = np.isfinite(theta)
+        gth = np.gradient(np.interp(stations, stations[ok], theta[ok]), stations)
+        theta_sd = np.hypot(theta_sd, np.abs(gth) * r["bias_t"])
+    if np.isfinite(S).sum() >= 3:
+        ok = np.isfinite(S)
+        trend = smooth_series(stations, np.where(ok, S, 0.0), ok.astype(float), max(W_s, 0.5))
+        gS = np.gradient(trend, stations)
+        S_sd = np.hypot(S_sd, np.abs(gS) * r["bias_S"])
+    spacing = S * np.sin(theta)
+    low = np.isfinite(spacing) & (spacing < cfg.min_spacing_px * h)
+    reason[low] = "spacing_below_limit"
+    # consistency with neighbours
+    _reject_inconsistent(stations, theta, theta_sd, S, S_sd, reason, max(W_t, 1.0))
+    bad = reason != ""
+    for arr in (theta, theta_sd, S, S_sd, spacing):
+        arr[bad] = np.nan
+    rel = np.hypot(
+        np.nan_to_num(theta_sd, nan=1.0) / np.radians(1.0), np.nan_to_num(S_sd / S, nan=1.0) / 0.02
+    )
+    quality = np.where(bad, 0.0, np.clip(r["qual"], 0, 1) / np.sqrt(1.0 + rel**2))
+    return theta, theta_sd, S, S_sd, spacing, quality
+
+
 def estimate_striations(
     data: np.ndarray,
     valid: np.ndarray,
@@ -573,8 +857,17 @@ def estimate_striations(
     pitch_window: float | None = None,
     n_iter: int = 3,
     progress: Callable[[str, float], None] | None = None,
+    settings: StriationSettings | None = None,
 ) -> StriationResult:
     """Measure theta and S at stations along a straightened band.
+
+    The stages: (1) normalise the band and find the stripe prior
+    (:func:`_prepare_band`); (2) refine cot theta and the wavenumber densely
+    (:func:`_refine_dense`); (3) cumulative window sums (:class:`_WindowSums`);
+    (4) per station theta with its block SD (:func:`_theta_at`) and S by
+    counting stripes (:func:`_pitch_at`); (5) pooled SDs, biases and
+    consistency (:func:`_finalise`). The tuning constants are in
+    :class:`StriationSettings`.
 
     Parameters
     ----------
@@ -588,24 +881,20 @@ def estimate_striations(
         Offsets of the rows toward the outside [m] (equal steps h).
     stations : (N,) ndarray
         Arc lengths of the stations [m].
-    pitch_range : (float, float)
-        Range of perpendicular stripe spacings searched for [m].
-    min_spacing_px : float
-        Smallest perpendicular spacing reported [px]; below it the station is
-        NaN with reason ``spacing_below_limit``.
-    theta_window, pitch_window : float, optional
-        Window lengths for theta and S [m]; by default 15 stripes for theta
-        (0.3-1.0 m) and 2 m for S (about one tire revolution, so the pitch
-        sequence is averaged), both at most the mark length.
-    n_iter : int
-        Dense refinement passes.
+    pitch_range, min_spacing_px, theta_window, pitch_window, n_iter
+        See :class:`StriationSettings` (used when ``settings`` is None).
     progress : callable, optional
         ``progress(stage, fraction)``.
+    settings : StriationSettings, optional
+        All tuning constants at once; overrides the keywords above.
 
     Returns
     -------
     StriationResult
     """
+    cfg = settings or StriationSettings(
+        pitch_range, min_spacing_px, theta_window, pitch_window, n_iter
+    )
     stations = np.atleast_1d(np.asarray(stations, float))
     n_st = len(stations)
     h = float(u[1] - u[0])
@@ -618,231 +907,57 @@ def estimate_striations(
         if progress is not None:
             progress("striations", frac)
 
-    valid = valid & np.isfinite(data)
-    col_ok = valid.mean(axis=0) > 0.5
-    y = normalise_band(data, valid, h, 0.05)
-    p_lo = max(pitch_range[0], 0.8 * min_spacing_px * h)  # below: JPEG blocks and aliasing
-    prior = track_prior(spectral_prior(y, h, min(0.75, max(L, 0.1)), (p_lo, pitch_range[1])))
+    band = _prepare_band(data, valid, u, v, cfg)
     done(0.1)
-    pc = _prior_curves(prior, u)
-    if pc is None:
+    if band is None:
         reason[:] = "no_striations"
         return StriationResult(
-            stations,
-            nan,
-            nan,
-            nan,
-            nan,
-            nan,
-            np.zeros(n_st),
-            reason,
-            np.zeros(n_st, int),
-            np.nan,
-            np.nan,
-            {"u": u},
-        )
-    c, k = pc
-    s_med = float(np.median(1.0 / prior.k[prior.ok]))
-    # second normalisation with a high-pass matched to the pitch
-    y = normalise_band(data, valid, h, float(np.clip(0.8 * s_med, 0.03, 0.1)))
-    W_t = theta_window or float(np.clip(15 * s_med, 0.3, 1.0))
-    W_s = pitch_window or 2.0
-    W_t, W_s = min(W_t, L), min(max(W_s, W_t), L)
-    n_groups = int(np.clip(round(len(v) * h / 0.012), 4, 16))
-    st = None
-    for it in range(n_iter):
-        sep = 4 if it < n_iter - 1 else n_groups
-        st, dc, dk = _dense_pass(y, valid, v, h, c, k, n_groups, W_t / 3, s_med, sep)
-        dc = np.where(np.isfinite(dc), np.clip(dc, -0.5, 0.5), 0.0)
-        c = c + dc
-        k = np.clip(
-            k + np.where(np.isfinite(dk), dk, 0.0), 0.5 / pitch_range[1], 2.0 / pitch_range[0]
-        )
-        done(0.1 + 0.6 * (it + 1) / n_iter)
-    st, _, _ = _dense_pass(y, valid, v, h, c, k, n_groups, W_t / 3, s_med, n_groups, False)
-    coh = st.coherent & col_ok
-    # cumulative sums for windows
-    cz = _csum(st.Z * coh[None, :])
-    cb2 = _csum((np.abs(st.b) ** 2) * coh)
-    cbc = _csum((np.abs(st.b) ** 2) * coh * st.c)
-    ccoh = _csum(coh.astype(float))
-    cimg = _csum(col_ok.astype(float))
-    # regressors vary slowly: use window means of x weighted by |Z|
-    cx = _csum(st.x * np.abs(st.Z) * coh[None, :])
-    cax = _csum(np.abs(st.Z) * coh[None, :])
-    theta = nan.copy()
-    theta_sd = nan.copy()
-    S = nan.copy()
-    S_sd_raw = nan.copy()
-    n_str = np.zeros(n_st, int)
-    qual = np.zeros(n_st)
-    bias_t = np.zeros(n_st)
-    len_S = np.full(n_st, np.nan)
-    bias_S = np.zeros(n_st)
-    len_t = np.full(n_st, np.nan)
-    cnt_mask = (st.countable & col_ok) if COUNT_PERMISSIVE else coh
-    phase_c, segments = _bridge(st.phase, cnt_mask, h, s_med)
-    edge = max(round(s_med / h), 1)
+            stations, nan, nan, nan, nan, nan, np.zeros(n_st), reason, np.zeros(n_st, int),
+            np.nan, np.nan, {"u": u},
+        )  # fmt: skip
+    st = _refine_dense(band, v, h, cfg, done)
+    coh = st.coherent & band.col_ok
+    sums = _WindowSums(st, coh, band.col_ok)
+    cnt_mask = (st.countable & band.col_ok) if COUNT_PERMISSIVE else coh
+    phase_c, segments = _bridge(st.phase, cnt_mask, h, band.s_med)
+    count = (phase_c, segments, cnt_mask, max(round(band.s_med / h), 1), len(u))
 
-    def col(x):
+    def col(x):  # column index of a position u [m]
         return int(np.clip(round((x - u0) / h), 0, len(u)))
 
-    def shear_at(j0, j1):
-        """theta shear estimate from the sums of Z over [j0, j1)."""
-        zs = cz[:, j1] - cz[:, j0]
-        q = np.abs(zs)
-        xm = (cx[:, j1] - cx[:, j0]) / np.maximum(cax[:, j1] - cax[:, j0], 1e-12)
-        psi = np.angle(zs)
-        kmean = float(np.mean(st.k[j0:j1]))
-        info = float(np.sum(q * xm * xm)) * 2 * np.pi * kmean
-        if info <= 0:
-            return np.nan, 0.0
-        return -float(np.sum(q * xm * psi)) / info, info
-
+    r = {key: nan.copy() for key in ("theta", "theta_sd", "S", "S_sd", "len_t", "len_S")}
+    r |= {"bias_t": np.zeros(n_st), "bias_S": np.zeros(n_st), "qual": np.zeros(n_st)}
+    r["reason"] = reason
+    n_str = np.zeros(n_st, int)
     for i, s in enumerate(stations):
-        a, b = _window(s, L, W_t, max(6 * s_med, 0.5 * W_t))
-        j0, j1 = col(a + u0), col(b + u0)
-        if j1 - j0 < 4 or (cimg[j1] - cimg[j0]) < 0.5 * (j1 - j0):
-            reason[i] = "outside_image"
+        t = _theta_at(sums, s, L, band, col)
+        if isinstance(t, str):
+            reason[i] = t
             continue
-        ncoh = ccoh[j1] - ccoh[j0]
-        if ncoh * h < max(6 * s_med, 0.25 * W_t):
-            reason[i] = "no_striations" if ncoh * h < 2 * s_med else "window_too_short"
+        for key, val in t.items():
+            r[key][i] = val
+        p = _pitch_at(s, L, band, count, col)
+        r["bias_S"][i] = p["bias_S"]
+        if "reason" in p:
+            reason[i] = p["reason"]
+            r["theta"][i] = np.nan
             continue
-        # the station itself must see striations, not only its window's ends
-        c0, c1 = col(s - 1.5 * s_med + u0), col(s + 1.5 * s_med + u0)
-        if ccoh[c1] - ccoh[c0] < 0.5 * max(c1 - c0, 1):
-            reason[i] = "no_striations"
-            continue
-        dcw, _ = shear_at(j0, j1)
-        if not np.isfinite(dcw):
-            reason[i] = "no_striations"
-            continue
-        b2 = cb2[j1] - cb2[j0]
-        capp = (cbc[j1] - cbc[j0]) / b2
-        cst = capp + dcw
-        theta[i] = np.arctan2(1.0, cst)  # in (0, pi)
-        len_t[i] = ncoh * h
-        # block (sandwich) uncertainty of the shear
-        nb = int(np.clip((j1 - j0) * h / max(2 * s_med, 0.04), 4, 12))
-        eb = np.linspace(j0, j1, nb + 1).astype(int)
-        est, inf_b = [], []
-        for b0, b1 in pairwise(eb):
-            if ccoh[b1] - ccoh[b0] < 0.5 * (b1 - b0):
-                continue
-            d_b, i_b = shear_at(b0, b1)
-            if np.isfinite(d_b) and i_b > 0:
-                capp_b = (cbc[b1] - cbc[b0]) / max(cb2[b1] - cb2[b0], 1e-12)
-                est.append(capp_b + d_b)
-                inf_b.append(i_b)
-        if len(est) >= 3:
-            est, inf_b = np.array(est), np.array(inf_b)
-            wts = inf_b / inf_b.sum()
-            mean_b = float(np.sum(wts * est))
-            var_c = float(np.sum(wts**2 * (est - mean_b) ** 2)) * len(est) / (len(est) - 1)
-            theta_sd[i] = np.sqrt(var_c) * np.sin(theta[i]) ** 2  # d theta / d c = -sin^2
-        # window shifted at the ends: bias allowance from the local theta gradient
-        bias_t[i] = abs(0.5 * (a + b) - s)
-        qual[i] = float(ncoh / max(j1 - j0, 1))
-        # S: count stripes over the coherent runs inside the pitch window
-        a2, b2w = _window(s, L, W_s, W_s)  # full length: the pitch sequence must average out
-        bias_S[i] = abs(0.5 * (a2 + b2w) - s)
-        k0, k1 = col(a2 + u0), col(b2w + u0)
-        tot_len, tot_cyc, subs = 0.0, 0.0, []
-        for r0, r1 in segments:
-            # Near the end of a coherent stretch the low-pass pulls the phase
-            # toward the stronger side; count from one pitch inside it, and
-            # from coherent samples only.
-            q0 = max(r0 + (edge if r0 > 0 else 0), k0)
-            q1 = min(r1 - (edge if r1 < len(u) else 0), k1)
-            while q0 < q1 and not cnt_mask[q0]:
-                q0 += 1
-            while q1 > q0 and not cnt_mask[q1 - 1]:
-                q1 -= 1
-            if (q1 - q0) * h < 2.5 * s_med:
-                continue
-            cyc = _run_cycles(phase_c, q0, q1, h, s_med)
-            ln = (q1 - q0 - 1) * h
-            tot_len += ln
-            tot_cyc += cyc
-            # sub-windows of about 4 pitches for the scatter
-            nsub = int(ln / (4 * s_med))
-            if nsub >= 2:
-                es = np.linspace(q0, q1, nsub + 1).astype(int)
-                for e0, e1 in pairwise(es):
-                    cy = _run_cycles(phase_c, e0, e1, h, s_med)
-                    if cy > 0.5:
-                        subs.append(((e1 - e0 - 1) * h, cy))
-        if tot_cyc < 6 or tot_len < max(6 * s_med, 0.25 * W_s * 0.5):
-            reason[i] = "window_too_short"
-            theta[i] = np.nan
-            continue
-        S[i] = tot_len / tot_cyc
-        len_S[i] = tot_len
-        n_str[i] = round(tot_cyc)
-        if len(subs) >= 3:
-            ls = np.array([t[0] for t in subs])
-            cs_ = np.array([t[1] for t in subs])
-            ps = ls / cs_
-            # variance of the pooled pitch from sub-window scatter, weighted by length
-            wl = ls / ls.sum()
-            m = float(np.sum(wl * ps))
-            var = float(np.sum(wl**2 * (ps - m) ** 2)) * len(ps) / (len(ps) - 1)
-            S_sd_raw[i] = np.sqrt(var)
+        for key in ("S", "S_sd", "len_S"):
+            r[key][i] = p[key]
+        n_str[i] = p["n"]
         if (i + 1) % 20 == 0:
             done(0.7 + 0.3 * (i + 1) / n_st)
-    # pool the variances over neighbouring stations (within half a window)
-    theta_sd = _pool(stations, theta_sd, 0.5 * W_t)
-    S_sd = _pool(stations, S_sd_raw, 0.5 * W_s)
-    S_sd = _window_scatter_sd(stations, S, S_sd, len_S, W_s)
-    th_glob = _window_scatter_sd(stations, theta, theta_sd, len_t, W_t)
-    theta_sd = np.fmax(theta_sd, th_glob)
-    # bias of shifted end windows: local gradient of theta times the shift
-    if np.isfinite(theta).sum() >= 3:
-        ok = np.isfinite(theta)
-        gth = np.gradient(np.interp(stations, stations[ok], theta[ok]), stations)
-        theta_sd = np.hypot(theta_sd, np.abs(gth) * bias_t)
-    if np.isfinite(S).sum() >= 3:
-        ok = np.isfinite(S)
-        trend = smooth_series(stations, np.where(ok, S, 0.0), ok.astype(float), max(W_s, 0.5))
-        gS = np.gradient(trend, stations)
-        S_sd = np.hypot(S_sd, np.abs(gS) * bias_S)
-    spacing = S * np.sin(theta)
-    low = np.isfinite(spacing) & (spacing < min_spacing_px * h)
-    reason[low] = "spacing_below_limit"
-    # consistency with neighbours
-    _reject_inconsistent(stations, theta, theta_sd, S, S_sd, reason, max(W_t, 1.0))
-    bad = reason != ""
-    for arr in (theta, theta_sd, S, S_sd, spacing):
-        arr[bad] = np.nan
-    rel = np.hypot(
-        np.nan_to_num(theta_sd, nan=1.0) / np.radians(1.0), np.nan_to_num(S_sd / S, nan=1.0) / 0.02
-    )
-    quality = np.where(bad, 0.0, np.clip(qual, 0, 1) / np.sqrt(1.0 + rel**2))
+    theta, theta_sd, S, S_sd, spacing, quality = _finalise(stations, r, band, h, cfg)
     stripes_u = _stripe_positions(st.phase, coh, u)
     done(1.0)
+    dense = {
+        "u": u, "c": st.c, "k": st.k, "phase": st.phase, "amplitude": np.abs(st.b),
+        "coherent": coh, "stripes_u": stripes_u,
+    }  # fmt: skip
     return StriationResult(
-        stations,
-        theta,
-        theta_sd,
-        S,
-        S_sd,
-        spacing,
-        quality,
-        reason,
-        n_str,
-        W_t,
-        W_s,
-        {
-            "u": u,
-            "c": st.c,
-            "k": st.k,
-            "phase": st.phase,
-            "amplitude": np.abs(st.b),
-            "coherent": coh,
-            "stripes_u": stripes_u,
-        },
-    )
+        stations, theta, theta_sd, S, S_sd, spacing, quality, reason, n_str, band.W_t, band.W_s,
+        dense,
+    )  # fmt: skip
 
 
 def _bridge(phase: np.ndarray, coh: np.ndarray, h: float, s_med: float):
