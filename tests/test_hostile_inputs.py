@@ -716,6 +716,9 @@ CASES: list[Case] = [
     E("demo-out-file", lambda w: ["demo", "--out", w.file("f.txt", "x")], "--out"),
     E("demo-out-foreign", lambda w: ["demo", "--out", _foreign(w)], "--overwrite"),
     E("dash-case-missing", lambda w: ["dashboard", w.out("nope.toml")], "nope.toml"),
+    E("dash-out-foreign", lambda w: ["dashboard", w.case, "--out", _foreign(w)], "--overwrite"),
+    E("dash-out-is-case", lambda w: ["dashboard", w.case, "--out", w.case], "--out"),
+    E("dash-out-empty", lambda w: ["dashboard", w.case, "--out", ""], "--out", "empty path"),
     # --- slip ------------------------------------------------------------------
     E("slip-theta-nan", lambda w: _slip("--theta-deg", "nan", *S[2:]), "--theta-deg"),
     E("slip-theta-text", lambda w: _slip("--theta-deg", "x", *S[2:]), "--theta-deg"),

@@ -542,6 +542,11 @@ def _add_dashboard(sub) -> None:
 
 def _run_dashboard(args) -> None:
     from yawkit import dashboard
+    from yawkit.io.output import Outputs, case_inputs
+
+    # the report button writes there later: refuse a bad folder now, not in the browser
+    out = "yawkit-report" if args.out is None else args.out
+    Outputs(case_inputs(args.case)).check_folder(out, "--out")
 
     try:
         code = dashboard.serve(

@@ -176,11 +176,19 @@ class CaseDashboard:
         self.status.value = ""
 
     def _report(self, button=None) -> None:
+        from yawkit.io.output import Outputs
         from yawkit.report.case_report import write_case_report
 
         self.status.value = "writing the report..."
-        files = write_case_report(self.case, self.report_dir)
-        self.status.value = f"wrote {files['report.html']} and {len(files) - 1} more files"
+        try:  # the same safe output as `yawkit report`: no input, no foreign folder, no links
+            with Outputs(self.case.file.input_files().values()) as outs:
+                stage = outs.folder(self.report_dir, "report folder")
+                files = write_case_report(self.case, stage)
+        except (ValueError, OSError) as exc:
+            self.status.value = f"report not written: {exc}"
+            return
+        html = self.report_dir / Path(files["report.html"]).relative_to(stage)
+        self.status.value = f"wrote {html} and {len(files) - 1} more files"
 
     def _ipython_display_(self):
         from IPython.display import display

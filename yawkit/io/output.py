@@ -127,14 +127,10 @@ class Outputs:
         self._files.append((Path(tmp), path, flag))
         return Path(tmp)
 
-    def folder(self, path, flag: str = "--out") -> Path:
-        """Register an output folder; return an empty staging folder to write into.
+    def check_folder(self, path, flag: str = "--out") -> Path:
+        """The checks of :meth:`folder` without writing anything (e.g. before a long run).
 
-        Raises
-        ------
-        OutputError
-            If ``path`` is empty, a file, a symbolic link, an input, or an
-            existing non-empty folder yawkit did not make (without ``overwrite``).
+        Returns the folder as a Path; raises :class:`OutputError`.
         """
         path = _check_path_text(path, flag)
         if path.is_symlink():
@@ -159,6 +155,18 @@ class Outputs:
                     f"(holds {theirs[0]!r}{' ...' if len(theirs) > 1 else ''}); "
                     "choose a new folder or give --overwrite"
                 )
+        return path
+
+    def folder(self, path, flag: str = "--out") -> Path:
+        """Register an output folder; return an empty staging folder to write into.
+
+        Raises
+        ------
+        OutputError
+            If ``path`` is empty, a file, a symbolic link, an input, or an
+            existing non-empty folder yawkit did not make (without ``overwrite``).
+        """
+        path = self.check_folder(path, flag)
         staging = Path(tempfile.mkdtemp(prefix=f".{path.name or 'out'}{_TMP}",
                                         dir=_existing_ancestor(path)))  # fmt: skip
         self._folders.append((staging, path, flag))
