@@ -3,7 +3,8 @@
 Steps (each a plain function of its inputs, callable alone from a notebook):
 
 1. :func:`measure_marks` - theta(s), S(s) along every clicked mark (``yawkit.measure``);
-2. :func:`invert_marks` - alpha, phi, s_x, s_y per station (eqs. 9-12, ``yawkit.slip``);
+2. :func:`invert_marks` - alpha, phi, s_x, s_y per station (eqs. 9-12, ``yawkit.slip``),
+   with the reason in words and the sensitivity to T; :func:`slip_summary` per mark;
 3. :func:`critical_speeds` - eq. (1) from a circle fitted to each measured mark;
 4. :func:`simulate_case` - the vehicle on TMeasy tires (``yawkit.vehicle``);
 5. :func:`deposit_case` - the striations of Section 5 (``yawkit.marks``);
@@ -19,7 +20,6 @@ the simulation too. It holds no algorithm of its own.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -68,15 +68,34 @@ def _quiet(_msg: str) -> None:
 # ---------------------------------------------------------------------------
 
 
-def load_georef(cf: CaseFile):
-    """The photo's georeference: its world file or its two scale points."""
-    from yawkit.io.georef import read_scale_points, read_world_file
+#: longest side of the photo shown in figures [px]; larger photos are shown by an overview
+OVERVIEW_PX = 8000
 
-    return read_world_file(cf.world) if cf.world is not None else read_scale_points(cf.scale_points)
+
+def load_georef(cf: CaseFile):
+    """The photo's georeference: its world file, its two scale points or the GeoTIFF's own."""
+    from yawkit.io.georef import read_scale_points, read_world_file
+    from yawkit.io.raster import open_raster
+
+    if cf.world is not None:
+        return read_world_file(cf.world)
+    if cf.scale_points is not None:
+        return read_scale_points(cf.scale_points)
+    with open_raster(cf.image) as src:
+        if src.georef is None:
+            raise ValueError(f"{cf.image}: no embedded georeference; give a world file")
+        return src.georef
 
 
 def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict:
     """Step 1: measure every mark of the case (no inversion yet).
+
+    Parameters
+    ----------
+    cf : CaseFile
+    image : RasterSource or ndarray, optional
+        The photo; by default it is opened as a raster source, so that only
+        the windows round the marks are read.
 
     Returns
     -------
@@ -84,22 +103,29 @@ def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict
         Keyed by wheel id.
     """
     from yawkit.imaging.measure import measure
-    from yawkit.io.images import read_image
+    from yawkit.io.centerlines import read_centerline
+    from yawkit.io.raster import open_raster
 
     georef = load_georef(cf)
-    img = read_image(cf.image) if image is None else image
+    img = open_raster(cf.image) if image is None else image
     out = {}
-    for m in cf.marks:
-        progress(f"measuring the {m.wheel} mark ({m.centerline.name})")
-        out[m.wheel] = measure(
-            img,
-            georef,
-            m.centerline,
-            turn=m.turn,
-            step=m.step,
-            pixels=m.pixels,
-            reverse=m.reverse,
-        )
+    try:
+        for m in cf.marks:
+            progress(f"measuring the {m.wheel} mark ({m.centerline.name})")
+            pts = read_centerline(m.centerline, m.pixels, crs=cf.crs, wheel=m.wheel)
+            out[m.wheel] = measure(
+                img,
+                georef,
+                pts,
+                turn=m.turn,
+                step=m.step,
+                pixels=m.pixels,
+                reverse=m.reverse,
+                centerline_name=str(m.centerline),
+            )
+    finally:
+        if image is None:
+            img.close()
     return out
 
 
@@ -155,41 +181,130 @@ def invert_marks(
             m.tread_pitch_sd,
             "auto",
             imprint_scale,
+            t.reason.to_numpy(),
         )
         out[m.wheel] = pd.concat([t, slips], axis=1)
     return out
 
 
-def critical_speeds(measured: dict, cf: CaseFile, mu: float, mu_sd: float) -> pd.DataFrame:
-    """Step 3: critical-speed estimate per mark, eq. (1), from a circle fit.
+def slip_summary(inverted: dict) -> pd.DataFrame:
+    """Per mark: how many stations were measured and inverted, out of how many.
 
-    The circle is fitted to the measured centreline stations over
-    ``cf.csf_chord`` metres from the start of the mark (or the whole mark
-    when it is shorter).
+    Returns
+    -------
+    DataFrame
+        ``wheel, stations, measured, inverted, inverted_text`` ("n of N"),
+        ``ambiguous`` (both branches fit), ``ill_conditioned`` (T -+ 3 % flips
+        the branch or moves alpha by > 5 deg), ``braking, driving`` (stations
+        per branch) and ``main_reason`` (the commonest reason, in words, for
+        the stations not inverted).
     """
-    from yawkit.critical_speed import speed_from_polyline
-
     rows = []
+    for wheel, t in inverted.items():
+        ok = np.isfinite(t.alpha_deg.to_numpy(float))
+        failed = t.reason_text[~ok] if "reason_text" in t else t.slip_reason[~ok]
+        # quote the reason without its station-specific numbers
+        main = failed.str.replace(r" = [0-9.]+ ", " ", regex=True).mode()
+        rows.append(
+            {
+                "wheel": wheel,
+                "stations": len(t),
+                "measured": int(np.isfinite(t.theta_deg.to_numpy(float)).sum()),
+                "inverted": int(ok.sum()),
+                "inverted_text": f"{int(ok.sum())} of {len(t)}",
+                "ambiguous": int((t.branch_ambiguous & ok).sum()),
+                "ill_conditioned": int(t.get("ill_conditioned", pd.Series(False)).sum()),
+                "braking": int((t.branch == "braking").sum()),
+                "driving": int((t.branch == "driving").sum()),
+                "main_reason": str(main.iloc[0]) if len(main) else "",
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def pitch_sensitivity(
+    inverted: dict, cf: CaseFile, tread_pitch: float, scales: dict[str, float] | None = None
+) -> dict:
+    """Per mark: alpha and s_x for T -+ its SD and -+ 3 % (:func:`yawkit.slip.sensitivity_summary`).
+
+    Returns
+    -------
+    dict of str -> DataFrame
+    """
+    from yawkit.slip import sensitivity_summary
+
+    out = {}
+    for m in cf.marks:
+        t = inverted[m.wheel]
+        out[m.wheel] = sensitivity_summary(
+            np.radians(t.theta_deg.to_numpy(float)),
+            t.S_m.to_numpy(float),
+            m.tread_pitch_or(tread_pitch),
+            m.tread_pitch_sd,
+            1.0 if scales is None else scales[m.wheel],
+        )
+    return out
+
+
+def critical_speeds(measured: dict, cf: CaseFile, mu: float, mu_sd: float) -> pd.DataFrame:
+    """Step 3: the speed at the start of each mark and of the car, eq. (1), with 95 % intervals.
+
+    Per mark :func:`yawkit.critical_speed.speed_at_mark_start`: a circle fitted
+    to the measured centreline stations over ``cf.csf_chord`` metres from the
+    start of the mark (the whole mark when shorter), the lateral share of the
+    friction from the measured theta inside the chord, and the bias and
+    scatter of Amirault & MacInnis (SAE 2009-01-0103). The last row, wheel
+    ``"all"``, combines the marks by
+    :func:`yawkit.critical_speed.combine_mark_speeds` (shared mu and method
+    terms are not shrunk).
+
+    Returns
+    -------
+    DataFrame
+        One row per mark and one ``"all"`` row: ``wheel, chord_m, radius_m,
+        radius_m_sd, csf_speed_km_h, lateral_share, speed_km_h, speed_km_h_sd,
+        speed_km_h_lo95, speed_km_h_hi95, speed_m_s, speed_m_s_sd``, the
+        relative SD of each term in % (``*_sd_pct``) and ``reason`` ("" when
+        estimated). ``DataFrame.attrs["sentence"]`` says what the interval
+        includes.
+    """
+    from yawkit import critical_speed as csf
+
+    method = csf.AMIRAULT_MACINNIS_2009
+    rows, good = [], []
     for wheel, res in measured.items():
-        xy = res.table[["x_m", "y_m"]].to_numpy(float)
+        t = res.table
+        xy = t[["x_m", "y_m"]].to_numpy(float)
         # the polyline through the stations is a little shorter than the arc
         length = float(np.hypot(*np.diff(xy, axis=0).T).sum())
         chord = min(cf.csf_chord, length)
+        inside = t.s_m.to_numpy(float) <= chord + 1e-9
+        theta = np.radians(t.theta_deg.to_numpy(float)[inside])
         try:
-            est = speed_from_polyline(xy, mu, mu_sd, chord_length=chord)
-            rows.append({"wheel": wheel, "chord_m": chord, **est.to_dict(), "reason": ""})
+            est = csf.speed_at_mark_start(xy, mu, mu_sd, chord, theta, method)
+            fit = csf.fit_circle(csf.chord_segment(xy, chord, 0.0))
         except ValueError as exc:
-            rows.append(
-                {
-                    "wheel": wheel,
-                    "chord_m": chord,
-                    "radius_m": math.nan,
-                    "speed_m_s": math.nan,
-                    "speed_km_h": math.nan,
-                    "reason": str(exc),
-                }
-            )
-    return pd.DataFrame(rows)
+            rows.append({"wheel": wheel, "chord_m": chord, "reason": str(exc)})
+            continue
+        good.append(est)
+        rows.append(
+            {"wheel": wheel, "chord_m": chord, "radius_m_sd": fit.radius_sd, **_speed_row(est)}
+        )
+    if good:
+        rows.append({"wheel": "all", **_speed_row(csf.combine_mark_speeds(good))})
+    df = pd.DataFrame(rows)
+    if "reason" not in df:
+        df["reason"] = ""
+    df["reason"] = df["reason"].fillna("")
+    df.attrs["sentence"] = csf.interval_sentence(mu, mu_sd, method)
+    return df
+
+
+def _speed_row(est) -> dict:
+    d = est.to_dict()
+    d["speed_m_s"], d["speed_m_s_sd"] = est.speed, est.sd
+    d["reason"] = ""
+    return d
 
 
 def simulate_case(sim_case, settings: Settings, model: str, progress: Progress = _quiet):
@@ -300,23 +415,37 @@ class CaseAnalysis:
         return value
 
     # -- steps -----------------------------------------------------------
-    def image(self):
-        from yawkit.io.images import read_image
+    def raster(self):
+        """The photo opened by windows (:class:`yawkit.io.raster.RasterSource`)."""
+        from yawkit.io.raster import open_raster
 
-        return self._cached("image", (), lambda: read_image(self.file.image, grey=False))
+        return self._cached("raster", (), lambda: open_raster(self.file.image))
+
+    def overview(self):
+        """(image, georef) of the photo for figures: whole up to OVERVIEW_PX, decimated beyond."""
+
+        def run():
+            img, k = self.raster().overview(OVERVIEW_PX, grey=False)
+            return img, self.georef().decimated(k)
+
+        return self._cached("overview", (), run)
+
+    def image(self):
+        """The photo as shown in figures (BGR; an overview of a large photo)."""
+        return self.overview()[0]
 
     def georef(self):
         return self._cached("georef", (), lambda: load_georef(self.file))
 
+    @property
+    def crs(self) -> str | None:
+        """The photo's CRS ("EPSG:nnnn" or WKT), None when unknown."""
+        return self.file.crs
+
     def measurements(self) -> dict:
-        import cv2
-
-        def run():
-            img = self.image()
-            grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY) if img.ndim == 3 else img
-            return measure_marks(self.file, grey, self.progress)
-
-        return self._cached("measure", (), run)
+        return self._cached(
+            "measure", (), lambda: measure_marks(self.file, self.raster(), self.progress)
+        )
 
     def slips(self) -> dict:
         T = self.tread_pitch
@@ -325,6 +454,14 @@ class CaseAnalysis:
             (T,),
             lambda: invert_marks(self.measurements(), self.file, T, self.imprint_scales),
         )
+
+    def slip_summary(self) -> pd.DataFrame:
+        """Per mark: stations inverted out of the total, ambiguous, ill-conditioned, why not."""
+        return slip_summary(self.slips())
+
+    def pitch_sensitivity(self) -> dict:
+        """Per mark: how alpha and s_x move with T -+ its SD and -+ 3 %."""
+        return pitch_sensitivity(self.slips(), self.file, self.tread_pitch, self.imprint_scales)
 
     def critical_speed(self) -> pd.DataFrame:
         mu = self.settings.mu
@@ -369,7 +506,7 @@ class CaseAnalysis:
         ov = self._memo.get("overlay", (None, None))[1]
         if ov is None:
             kwargs.setdefault("view", "photo")
-            ov = MarkOverlay(self.image(), self.georef(), ms, **kwargs)
+            ov = MarkOverlay(*self.overview(), ms, **kwargs)
             self._memo["overlay"] = (id(ms), ov)
         elif self._memo["overlay"][0] != id(ms):
             ov.set_markset(ms)
