@@ -359,8 +359,8 @@ CASES: list[Case] = [
     # --- measure: the photo ---------------------------------------------------
     E("img-missing", lambda w: M(w, image=w.out("nope.jpg")), "nope.jpg", "not found"),
     E("img-empty", lambda w: M(w, image=w.file("e.jpg", b"")), "e.jpg", "empty"),
-    E("img-text", lambda w: M(w, image=w.file("t.jpg", "not a photo")), "t.jpg", "not a readable"),
-    E("img-random", lambda w: M(w, image=w.file("r.png", os.urandom(3000))), "r.png", "readable"),
+    E("img-text", lambda w: M(w, image=w.file("t.jpg", "not a photo")), "t.jpg", "not a JPEG"),
+    E("img-random", lambda w: M(w, image=w.file("r.png", os.urandom(3000))), "r.png", "not a JPEG"),
     E("img-folder", lambda w: M(w, image=str(w.tmp)), "not found"),
     E("img-jpeg-half", lambda w: M(w, image=_half(w, "image", "h.jpg")), "h.jpg", "truncated"),
     E(
@@ -461,7 +461,7 @@ CASES: list[Case] = [
     E("cl-off-image", lambda w: CL(w, w.clicks() + 100.0), "cl.csv", "outside the image"),
     E("cl-huge", lambda w: CL(w, w.clicks() * 1e300), "cl.csv"),
     E("cl-one-column", lambda w: CL(w, "x\n1\n2\n"), "cl.csv"),
-    E("cl-semicolons", lambda w: CL(w, w.clicks().to_csv(index=False, sep=";")), "cl.csv"),
+    OK("cl-semicolons", lambda w: CL(w, w.clicks().to_csv(index=False, sep=";"))),
     E("cl-binary", lambda w: CL(w, os.urandom(200).decode("latin-1")), "cl.csv"),
     E("img-blank-no-mark", lambda w: M(w, image=_blank_photo(w)), "blank.png", "too faint"),
     OK("cl-double-clicks", lambda w: CL(w, w.clicks().iloc[[0, 0, 1, 2, 2, 3, 4]])),

@@ -98,7 +98,8 @@ def _emit(result: dict, as_json: bool, lines: Sequence[str]) -> None:
     if as_json:
         print(json.dumps({k: _json_value(v) for k, v in result.items()}, indent=2))
     else:
-        print("\n".join(lines))
+        # a file name with an undecodable byte must not break the print
+        print(_printable("\n".join(lines)))
 
 
 def _pm(value, sd, fmt: str) -> str:
@@ -932,10 +933,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _printable(text: str) -> str:
+    """Text any stream can print: undecodable bytes of a file name as escapes."""
+    return str(text).encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def _one_line(text: str) -> str:
     """A message as one printable line (a file name may hold undecodable bytes)."""
-    line = " ".join(str(text).split())
-    return line.encode("utf-8", "backslashreplace").decode("utf-8")
+    return _printable(" ".join(str(text).split()))
 
 
 def _run(args) -> None:
