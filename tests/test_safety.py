@@ -219,3 +219,16 @@ def test_nan_inertia_refused_at_the_model_entry():
         with pytest.raises(ValueError, match="Ixz"):
             bad = dataclasses.replace(case.vehicle, Ixz=math.nan)
             simulate(bad, case.tire, case.maneuver, model)
+
+
+def test_case_plan_dxf_is_byte_reproducible(tmp_path, monkeypatch):
+    from yawkit.io.dxf import write_case_dxf
+
+    monkeypatch.delenv("SOURCE_DATE_EPOCH", raising=False)
+    ms = _straight_marks()
+    a = write_case_dxf(tmp_path / "a.dxf", ms, date="2021-07-17").read_bytes()
+    b = write_case_dxf(tmp_path / "b.dxf", ms, date="2021-07-17").read_bytes()
+    assert a == b
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1626480000")  # 2021-07-17 00:00 UTC
+    c = write_case_dxf(tmp_path / "c.dxf", ms).read_bytes()
+    assert c == a  # the same date by either route gives the same bytes
