@@ -232,3 +232,22 @@ def test_case_plan_dxf_is_byte_reproducible(tmp_path, monkeypatch):
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "1626480000")  # 2021-07-17 00:00 UTC
     c = write_case_dxf(tmp_path / "c.dxf", ms).read_bytes()
     assert c == a  # the same date by either route gives the same bytes
+
+
+def test_simulation_reports_progress_through_the_callback(capsys):
+    # the domain never prints: progress(stage, fraction) with fractions rising to 1
+    import dataclasses
+
+    from yawkit import samples
+    from yawkit.case_file import load_case
+    from yawkit.vehicle.simulate import simulate
+
+    case = load_case(samples.passat_step_steer())
+    man = dataclasses.replace(case.maneuver, t_end=1.6)
+    seen = []
+    simulate(case.vehicle, case.tire, man, "fast", 0.01, progress=lambda s, f: seen.append((s, f)))
+    fractions = [f for _, f in seen]
+    assert fractions[-1] == 1.0 and fractions == sorted(fractions) and len(fractions) >= 3
+    assert all(isinstance(s, str) and s for s, _ in seen)
+    out = capsys.readouterr()
+    assert out.out == "" and out.err == ""
