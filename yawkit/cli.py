@@ -102,7 +102,8 @@ def _emit(result: dict, as_json: bool, lines: Sequence[str]) -> None:
     if as_json:
         print(json.dumps({k: _json_value(v) for k, v in result.items()}, indent=2))
     else:
-        print("\n".join(lines))
+        # a file name with an undecodable byte must not break the print
+        print(_printable("\n".join(lines)))
 
 
 def _pm(value, sd, fmt: str) -> str:
@@ -359,9 +360,12 @@ def _run_csf(args) -> None:
             from yawkit.io.tables import read_xy_csv
 
             pts = read_xy_csv(args.polyline)
-            est = csf.speed_from_polyline(
-                pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
-            )
+            try:
+                est = csf.speed_from_polyline(
+                    pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
+                )
+            except ValueError as exc:
+                raise ValueError(f"{args.polyline}: {exc}") from None
     except (ValueError, OSError) as exc:
         raise UsageError(str(exc)) from None
     out = est.to_dict()
@@ -559,6 +563,11 @@ def _add_dashboard(sub) -> None:
 
 def _run_dashboard(args) -> None:
     from yawkit import dashboard
+    from yawkit.io.output import Outputs, case_inputs
+
+    # the report button writes there later: refuse a bad folder now, not in the browser
+    out = "yawkit-report" if args.out is None else args.out
+    Outputs(case_inputs(args.case)).check_folder(out, "--out")
 
     try:
         code = dashboard.serve(
@@ -927,10 +936,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _printable(text: str) -> str:
+    """Text any stream can print: undecodable bytes of a file name as escapes."""
+    return str(text).encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def _one_line(text: str) -> str:
     """A message as one printable line (a file name may hold undecodable bytes)."""
-    line = " ".join(str(text).split())
-    return line.encode("utf-8", "backslashreplace").decode("utf-8")
+    return _printable(" ".join(str(text).split()))
 
 
 def _run(args) -> None:
@@ -952,7 +965,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``yawkit`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", UserWarning)
+        # every warning is recorded, never raised; UserWarnings are shown afterwards
+        warnings.simplefilter("always")
         try:
             _run(args)
             code = 0

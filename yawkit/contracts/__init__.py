@@ -9,5 +9,7 @@ Plain data only. Nothing here imports the domain, io or the edges:
 * :mod:`yawkit.contracts.schema` - the case, vehicle and tire files, every unit and
   range declared once;
 * :mod:`yawkit.contracts.reconstruct` - the case file's ``[reconstruct]`` and
-  ``[evidence]`` tables.
+  ``[evidence]`` tables;
+* :mod:`yawkit.contracts.tables` - the WheelTrack and MarkSet tables (DESIGN.md)
+  that the io layer and the domain share.
 """

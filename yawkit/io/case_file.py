@@ -27,11 +27,11 @@ Layout (every path is relative to the case file)::
     wheel = "FR"                # FL, FR, RL, RR
     centerline = "centerline_FR.csv"   # clicked x,y world points in travel order
     pixels = false              # true: the centreline is in pixel col,row
-    reverse = false             # true: the clicks run against the travel; reverse them
     turn = "left"               # optional; inferred from curvature when absent
     tread_pitch = 0.031         # optional T [m], 0.005-0.08; default: the tire's mean pitch
     tread_pitch_sd = 0.0005     # optional SD of T [m]
     step = 0.1                  # optional station step [m]
+    reverse = false             # true: the clicks run against the direction of travel
 
     [vehicle]  file = "vehicle.toml"
     [tire]     file = "tire.toml"
