@@ -110,9 +110,10 @@ Sample case: the validation run of Wach & Zebala (Energies 2021, 14, 4309), Sect
 A 2003 VW Passat 2.0 TDI estate at 53 km/h straight; the driver steers hard to the left
 (the paper's Fig. 9 is missing: here a 0.35 s ramp of the steering wheel to 450 deg),
 lifts off (a light drag torque on all wheels), the car yaws through a full turn and comes
-to rest after about 12.6 s (the paper's run lasted about 13 s). Dry asphalt, mu = 0.95.
+to rest after about 12.7 s (the paper's run lasted about 13 s). Dry asphalt, mu = 0.95.
 All four wheels leave striated yaw marks; the photo shows them from their start
-(t ~ 1.1 s) to about t = 2.75 s, where the front marks run out of the picture.""",
+(the fronts at t ~ 1.1 s, the rears at 1.5-1.7 s) to about t = 2.75 s, where the front
+marks run out of the picture.""",
         meta={
             "id": "SAMPLE-01 passat_step_steer",
             "analyst": "yawkit sample data (synthetic)",
@@ -138,12 +139,15 @@ All four wheels leave striated yaw marks; the photo shows them from their start
             "dt_out": 0.001,
         },
         mu=0.95,
-        p_percent=80.0,
+        p_percent=90.0,
         p_reason="""\
-p% = 80, not the paper's 95: with this tire, eq. (18) at p% = 95 marks only FL and RL,
-because TMeasy's maximum force ratio F_M/F_z falls with the wheel load (and mu/mu0
-scales it), so the heavily loaded outer wheels never reach 95 % of mu F_z. At 80 all
-four wheels mark (t ~ 1.1-4.6 s), as they do on the road.""",
+p% = 90, near the paper's 95. The tire now reaches the measured mu = 0.95 at the static
+wheel loads, and eq. (18) compares F_y with the lateral limit each tire has at its
+current load (the WheelTrack's mu), so at 95 FL, FR and RL mark (FL, FR from t ~ 1.1 s
+to 4.4 s); but RR, on the outside of the turn, peaks at |F_y| = 0.946 of its limit under
+the combined slip of the yaw and never marks. At 90 all four wheels mark: FL and FR
+t ~ 1.1-4.5 s, RL 1.5-2.4 s, RR 1.7-2.4 s (before, with mu/mu0 = 0.95/1.1, p% had to
+be 80).""",
         truth_v0_km_h=54.0,
         photo_t_range=(1.0, 2.75),
         frame=WHEELS,
@@ -339,10 +343,12 @@ def case_toml(sample: Sample, truth_tread: Tread, case_tread: Tread, wheels) -> 
     out += [
         "",
         "[road]",
-        f"{'mu = ' + _toml_value(sample.mu):<31}# dry asphalt",
+        f"{'mu = ' + _toml_value(sample.mu):<31}# dry asphalt, measured on site",
+        f"{'mu_kind = ' + _toml_value('peak'):<31}# the tire reaches it at the static wheel loads",
         "",
         "[deposition]",
         f"{'p_percent = ' + _toml_value(sample.p_percent):<31}# eq. (18); see the note above",
+        f"{'kinematics = ' + _toml_value('consistent'):<31}# blocks roll at the tire's r_d",
         "",
         "[analysis]",
         'model = "full"',
@@ -429,7 +435,8 @@ def truth_run(sample: Sample, case, truth_tread: Tread):
     marks : MarkSet
     """
     man = dataclasses.replace(case.maneuver, v0=sample.truth_v0_km_h / KMH)
-    run = simulate(case.vehicle, case.tire, man, "full", case.dt_out)
+    # the case's mu is the measured (peak) friction: each wheel reaches it at its static load
+    run = simulate(case.vehicle, case.road_tires(), man, "full", case.dt_out)
     return run, deposit_marks(run.wheels, truth_tread, p_percent=sample.p_percent)
 
 
