@@ -88,7 +88,8 @@ def test_marks_with_photo_writes_overlay(capsys, case):
     ("extra", "message"),
     [
         (["--p-percent", "150"], "p_percent"),
-        (["--photo", "x.png"], "--photo and --world go together"),
+        (["--world", "x.pgw"], "--world goes with --photo"),
+        (["--photo", "x.png"], "x.png: image not found"),
         (["--mu", "-1"], "--mu must not be negative"),
     ],
 )

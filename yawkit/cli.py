@@ -353,7 +353,7 @@ def _add_marks(sub) -> None:
             "Run the striated yaw mark model of Wach & Zebala 2021 (Section 5, eqs. 13-26) "
             "on a WheelTrack CSV and write DIR/marks.dxf (layers STRIATIONS_FR, BORDER_FR, ...; "
             "metres in the plan frame) and DIR/striations.csv (wheel, stripe, k, t, x, y); "
-            "with --photo and --world also DIR/overlay.png."
+            "with --photo (a GeoTIFF, or an image with --world) also DIR/overlay.png."
         ),
     )
     p.add_argument("wheels", help="WheelTrack CSV (e.g. wheels.csv of yawkit simulate)")
@@ -377,7 +377,9 @@ def _add_marks(sub) -> None:
     p.add_argument("--out", required=True, help="output folder (created if missing)")
     _add_overwrite(p)
     p.add_argument("--photo", help="orthophoto of the real marks, for DIR/overlay.png")
-    p.add_argument("--world", help="world file of --photo (.jgw, .pgw, .tfw, .wld)")
+    p.add_argument(
+        "--world", help="world file of --photo (.jgw, .pgw, .tfw, .wld); none for a GeoTIFF"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_marks)
 
@@ -389,8 +391,8 @@ def _run_marks(args) -> None:
     from yawkit.io.tomlio import load_toml
     from yawkit.marks import deposit_marks, tread_from_mapping
 
-    if (args.photo is None) != (args.world is None):
-        raise UsageError("--photo and --world go together")
+    if args.world is not None and args.photo is None:
+        raise UsageError("--world goes with --photo")
     final = Path(args.out) if args.out else None
     with Outputs([args.wheels, args.tire, args.photo, args.world], args.overwrite) as outs:
         out = outs.folder(args.out, "--out")
@@ -398,11 +400,16 @@ def _run_marks(args) -> None:
         track = read_wheeltrack_csv(args.wheels)
         image = georef = None
         if args.photo is not None:  # read before anything is written
+            from yawkit.case import OVERVIEW_PX
             from yawkit.io.georef import read_world_file
-            from yawkit.io.images import read_image
+            from yawkit.io.raster import open_raster
 
-            georef = read_world_file(args.world)
-            image = read_image(args.photo, grey=False)
+            with open_raster(args.photo) as src:  # a large photo is shown by its overview
+                if args.world is None and src.georef is None:
+                    raise UsageError(f"{args.photo}: no embedded georeference: give --world")
+                georef = read_world_file(args.world) if args.world else src.georef
+                image, k = src.overview(OVERVIEW_PX)
+            georef = georef.decimated(k)
         marks = deposit_marks(track, tread, p_percent=args.p_percent, mu=args.mu)
         files = [write_markset_dxf(marks, out / "marks.dxf")]
         files.append(write_striations_csv(marks, out / "striations.csv"))

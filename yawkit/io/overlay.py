@@ -352,3 +352,235 @@ def overlay_png(
         image, georef, markset, closeups=centres, closeup_titles=titles, closeup_size=closeup_size
     )
     return ov.save(path, dpi=dpi)
+
+
+# ---------------------------------------------------------------------------
+# Map figures for a report: world coordinates, grid, north arrow, scale bar
+# ---------------------------------------------------------------------------
+
+#: colour of the measured (refined) centrelines in map figures
+MEASURED_COLOUR = "#00e5ff"
+#: print resolution of raster map figures [dpi]
+PRINT_DPI = 300
+
+
+def _photo_corners(georef: Georef, shape) -> np.ndarray:
+    """(4, 2) world corners of a photo of ``shape`` (outer pixel edges), in ring order."""
+    h, w = shape[:2]
+    px = [[-0.5, -0.5], [w - 0.5, -0.5], [w - 0.5, h - 0.5], [-0.5, h - 0.5]]
+    return georef.pixel_to_world(px)
+
+
+def _show_world_image(ax, image: np.ndarray, georef: Georef, clip):
+    """imshow in world coordinates through the georeference (any rotation)."""
+    from matplotlib.transforms import Affine2D
+
+    h, w = image.shape[:2]
+    m = np.array([[georef.A, georef.B, georef.C], [georef.D, georef.E, georef.F], [0, 0, 1.0]])
+    art = ax.imshow(
+        _display_image(image),
+        extent=(-0.5, w - 0.5, h - 0.5, -0.5),
+        transform=Affine2D(m) + ax.transData,
+        interpolation="antialiased",
+        zorder=0,
+    )
+    art.set_clip_path(clip)
+    return art
+
+
+def _map_axes_style(ax, crs: str | None, scale_span: float, north: bool = True) -> None:
+    """Grid with units, a scale bar and (optionally) a north arrow on a world-frame axes."""
+    from matplotlib.ticker import ScalarFormatter
+
+    ax.set_aspect("equal")
+    for axis in (ax.xaxis, ax.yaxis):
+        fmt = ScalarFormatter(useOffset=False)
+        fmt.set_scientific(False)
+        axis.set_major_formatter(fmt)
+    ax.grid(True, color="white", lw=0.4, alpha=0.6)
+    ax.tick_params(labelsize="x-small")
+    for label in ax.get_xticklabels():
+        label.set_rotation(30)
+    length = nice_length(scale_span)
+    bar = AnchoredSizeBar(
+        ax.transData,
+        length,
+        _length_label(length),
+        loc="lower left",
+        pad=0.4,
+        color="white",
+        frameon=True,
+        size_vertical=0,
+        fontproperties={"size": "small"},
+    )
+    bar.patch.set_facecolor("black")
+    bar.patch.set_alpha(0.6)
+    ax.add_artist(bar)
+    if north:
+        # the plan frame's +y is grid north (the CRS's, not true north)
+        ax.annotate(
+            "N",
+            xy=(0.95, 0.95),
+            xytext=(0.95, 0.80),
+            xycoords="axes fraction",
+            ha="center",
+            va="center",
+            color="white",
+            fontsize="medium",
+            fontweight="bold",
+            arrowprops={"arrowstyle": "-|>", "color": "white", "lw": 1.5},
+            bbox={"boxstyle": "round", "fc": "black", "alpha": 0.5, "lw": 0},
+        )
+
+
+def map_figure(
+    image: np.ndarray,
+    georef: Georef,
+    markset: MarkSet | None = None,
+    measured: dict | None = None,
+    *,
+    closeups=(),
+    closeup_size: float = 2.0,
+    raster=None,
+    raster_georef: Georef | None = None,
+    crs: str | None = None,
+    title: str = "Measured and simulated yaw marks",
+    figsize=(11.69, 8.27),
+) -> Figure:
+    """A map figure fit to print: the photo in world coordinates with both kinds of marks.
+
+    The main panel shows the photo (an overview is fine) in the plan frame,
+    clipped to the photo's outline, with a coordinate grid labelled in metres
+    (and the CRS), a north arrow (grid north), a scale bar, the measured
+    (refined) centrelines beside the simulated striations and borders, a
+    wheel label at the start of each measured mark, and a lettered box for
+    each close-up. The close-up panels below carry the same letters, their own
+    scale bars and, with ``raster``, the photo at full resolution.
+
+    Parameters
+    ----------
+    image : ndarray
+        (H, W) or (H, W, 3) BGR photo or overview.
+    georef : Georef
+        Its georeference (of the overview, when it is one).
+    markset : MarkSet, optional
+        The simulated marks.
+    measured : dict of str -> MeasureResult, optional
+        The measured marks by wheel.
+    closeups : (n, 2) array_like
+        World centres of the close-ups [m].
+    closeup_size : float
+        Side of a close-up [m].
+    raster : RasterSource, optional
+        The full photo, read by windows for the close-ups.
+    raster_georef : Georef, optional
+        The full photo's georeference (default: ``raster.georef``).
+    crs : str, optional
+        Shown in the axis labels.
+    title : str
+    figsize : (float, float)
+        Inches (default A4 landscape).
+
+    Returns
+    -------
+    Figure
+        Save with :func:`save_map_figure` (PDF/SVG, or raster at 300 dpi).
+    """
+    from matplotlib.patches import Polygon, Rectangle
+
+    georef.check_conformal()
+    centres = np.asarray(closeups, float).reshape(-1, 2)
+    n = len(centres)
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    if n:
+        gs = fig.add_gridspec(2, n, height_ratios=(2.4, 1.0))
+        ax = fig.add_subplot(gs[0, :])
+        cax = [fig.add_subplot(gs[1, i]) for i in range(n)]
+    else:
+        ax, cax = fig.add_subplot(1, 1, 1), []
+    corners = _photo_corners(georef, image.shape)
+    outline = Polygon(corners, closed=True, transform=ax.transData, fill=False)
+    _show_world_image(ax, image, georef, outline)
+    lines = []
+
+    def draw(target, clip):
+        if markset is not None:
+            b = markset.nan_joined(kind="borders")
+            s = markset.nan_joined(kind="striations")
+            lines.extend(target.plot(b[:, 0], b[:, 1], color=BORDER_COLOUR, lw=0.7))
+            lines.extend(target.plot(s[:, 0], s[:, 1], color=STRIATION_COLOUR, lw=0.5))
+        for res in (measured or {}).values():
+            curve = res.centerline.curve
+            xy = curve.world(np.linspace(0.0, curve.length, 400))
+            lines.extend(target.plot(xy[:, 0], xy[:, 1], color=MEASURED_COLOUR, lw=1.0, ls="--"))
+        for ln in lines:
+            ln.set_clip_path(clip)
+
+    draw(ax, outline)
+    for wheel, res in (measured or {}).items():
+        x, y = res.centerline.curve.world([0.0])[0]
+        ax.annotate(
+            wheel,
+            (x, y),
+            xytext=(-6, 6),
+            textcoords="offset points",
+            ha="right",
+            color="white",
+            fontsize="small",
+            fontweight="bold",
+            bbox={"boxstyle": "round", "fc": "black", "alpha": 0.6, "lw": 0},
+        )
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    unit = f" ({crs})" if crs and len(crs) < 40 else ""
+    ax.set_xlabel(f"x, easting [m]{unit}", fontsize="small")
+    ax.set_ylabel(f"y, northing [m]{unit}", fontsize="small")
+    ax.set_title(title)
+    _map_axes_style(ax, crs, float(np.max(hi - lo)))
+    ax.legend(
+        handles=[
+            Line2D([], [], color=MEASURED_COLOUR, lw=1.5, ls="--", label="measured centreline"),
+            Line2D([], [], color=STRIATION_COLOUR, lw=1.5, label="simulated striations"),
+            Line2D([], [], color=BORDER_COLOUR, lw=1.5, label="simulated mark borders"),
+        ],
+        loc="upper left",
+        fontsize="x-small",
+        framealpha=0.8,
+    )
+    half = 0.5 * closeup_size
+    full_geo = raster_georef or (raster.georef if raster is not None else None)
+    for i, (c, a) in enumerate(zip(centres, cax, strict=True)):
+        letter = chr(ord("A") + i)
+        ax.add_patch(
+            Rectangle(c - half, closeup_size, closeup_size, fill=False, ec="white", lw=1.2)
+        )
+        ax.text(c[0] - half, c[1] + half, f" {letter}", color="white", fontsize="small",
+                fontweight="bold", va="bottom")  # fmt: skip
+        if raster is not None and full_geo is not None:
+            box = c + half * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])
+            win, wgeo = raster.window_around(box, 0.0, full_geo, grey=False)
+            clip_c = Polygon(_photo_corners(wgeo, win.shape), closed=True, transform=a.transData)
+            _show_world_image(a, win, wgeo, clip_c)
+        else:
+            clip_c = Polygon(corners, closed=True, transform=a.transData)
+            _show_world_image(a, image, georef, clip_c)
+        draw(a, clip_c)
+        a.set_xlim(c[0] - half, c[0] + half)
+        a.set_ylim(c[1] - half, c[1] + half)
+        a.set_title(f"{letter}: ({c[0]:.1f}, {c[1]:.1f})", fontsize="small")
+        _map_axes_style(a, crs, closeup_size, north=False)
+        a.set_xticklabels([])
+        a.set_yticklabels([])
+    return fig
+
+
+def save_map_figure(fig: Figure, path, dpi: float = PRINT_DPI) -> Path:
+    """Save a map figure: PDF and SVG as vectors (the photo embedded), raster at >= 300 dpi."""
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=max(float(dpi), PRINT_DPI))
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot write the figure ({exc})") from None
+    return path

@@ -190,8 +190,10 @@ class RasterSource:
         bands = ds.read(idx, window=Window(c0, r0, c1 - c0, r1 - r0))
         return _to_bgr_or_grey(bands, grey)
 
-    def window_around(self, xy_world, margin: float, georef: Georef | None = None):
-        """The grey window holding world points plus a margin, with its own Georef.
+    def window_around(
+        self, xy_world, margin: float, georef: Georef | None = None, grey: bool = True
+    ):
+        """The window holding world points plus a margin, with its own Georef.
 
         Parameters
         ----------
@@ -201,10 +203,12 @@ class RasterSource:
             Margin round their bounding box [m].
         georef : Georef, optional
             The photo's georeference (default: the embedded one).
+        grey : bool
+            Grey (the default) or as stored (BGR).
 
         Returns
         -------
-        image : (h, w) ndarray
+        image : (h, w) or (h, w, 3) ndarray
         georef : Georef
             Of the window (its upper-left pixel centre is the window's first pixel).
         """
@@ -219,7 +223,7 @@ class RasterSource:
         r1 = int(np.ceil(pix[:, 1].max() + m_px)) + 1
         c0, r0 = max(c0, 0), max(r0, 0)
         c1, r1 = min(c1, self.width), min(r1, self.height)
-        img = self.read_window(c0, r0, c1 - c0, r1 - r0, grey=True)
+        img = self.read_window(c0, r0, c1 - c0, r1 - r0, grey=grey)
         return img, g.shifted(c0, r0)
 
     def overview(self, max_px: int = 4000, grey: bool = False):
