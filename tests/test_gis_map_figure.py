@@ -83,3 +83,13 @@ def test_map_figure_parts(scene, tmp_path):
 
     h, w = cv2.imread(str(png)).shape[:2]
     assert (w, h) == pytest.approx((6 * 300, 4 * 300), abs=2)
+
+
+def test_map_figure_same_inputs_same_bytes(scene, tmp_path):
+    marks, measured, _, geo, _ = scene
+    paths = []
+    for name in ("a.pdf", "b.pdf"):
+        fig = map_figure(np.full((80, 120), 90, np.uint8), geo.decimated(10), marks, measured,
+                         crs="EPSG:32634", figsize=(6, 4))  # fmt: skip
+        paths.append(save_map_figure(fig, tmp_path / name))
+    assert paths[0].read_bytes() == paths[1].read_bytes()

@@ -489,6 +489,12 @@ def map_figure(
     from matplotlib.patches import Polygon, Rectangle
 
     georef.check_conformal()
+    # more pixels than the print resolution only cost time: decimate to it
+    k = int(max(image.shape[:2]) // (max(figsize) * PRINT_DPI)) + 1
+    if k > 1:
+        h, w = image.shape[0] // k, image.shape[1] // k
+        image = cv2.resize(image[: h * k, : w * k], (w, h), interpolation=cv2.INTER_AREA)
+        georef = georef.decimated(k)
     centres = np.asarray(closeups, float).reshape(-1, 2)
     n = len(centres)
     fig = Figure(figsize=figsize, layout="constrained")
@@ -502,17 +508,29 @@ def map_figure(
     corners = _photo_corners(georef, image.shape)
     outline = Polygon(corners, closed=True, transform=ax.transData, fill=False)
     _show_world_image(ax, image, georef, outline)
-    lines = []
 
-    def draw(target, clip):
+    def near(xy, box):
+        """Points outside ``box`` (x0, y0, x1, y1) as NaN: a close-up draws only its part."""
+        if box is None:
+            return xy
+        out = (xy[:, 0] < box[0]) | (xy[:, 0] > box[2]) | (xy[:, 1] < box[1]) | (xy[:, 1] > box[3])
+        xy = xy.copy()
+        xy[out] = np.nan
+        return xy
+
+    def draw(target, clip, box=None):
+        lines = []
         if markset is not None:
-            b = markset.nan_joined(kind="borders")
-            s = markset.nan_joined(kind="striations")
+            b = near(markset.nan_joined(kind="borders"), box)
+            s = near(markset.nan_joined(kind="striations"), box)
             lines.extend(target.plot(b[:, 0], b[:, 1], color=BORDER_COLOUR, lw=0.7))
-            lines.extend(target.plot(s[:, 0], s[:, 1], color=STRIATION_COLOUR, lw=0.5))
+            # thousands of stripes on the overview: drawn at the print resolution in a
+            # PDF/SVG (rasterized), as vectors in the close-ups
+            lines.extend(target.plot(s[:, 0], s[:, 1], color=STRIATION_COLOUR, lw=0.5,
+                                     rasterized=box is None))  # fmt: skip
         for res in (measured or {}).values():
             curve = res.centerline.curve
-            xy = curve.world(np.linspace(0.0, curve.length, 400))
+            xy = near(curve.world(np.linspace(0.0, curve.length, 400)), box)
             lines.extend(target.plot(xy[:, 0], xy[:, 1], color=MEASURED_COLOUR, lw=1.0, ls="--"))
         for ln in lines:
             ln.set_clip_path(clip)
@@ -566,7 +584,7 @@ def map_figure(
         else:
             clip_c = Polygon(corners, closed=True, transform=a.transData)
             _show_world_image(a, image, georef, clip_c)
-        draw(a, clip_c)
+        draw(a, clip_c, (c[0] - 2 * half, c[1] - 2 * half, c[0] + 2 * half, c[1] + 2 * half))
         a.set_xlim(c[0] - half, c[0] + half)
         a.set_ylim(c[1] - half, c[1] + half)
         a.set_title(f"{letter}: ({c[0]:.1f}, {c[1]:.1f})", fontsize="small")
@@ -579,8 +597,10 @@ def map_figure(
 def save_map_figure(fig: Figure, path, dpi: float = PRINT_DPI) -> Path:
     """Save a map figure: PDF and SVG as vectors (the photo embedded), raster at >= 300 dpi."""
     path = Path(path)
+    # no creation date: the same inputs give the same bytes
+    meta = {".pdf": {"CreationDate": None}, ".svg": {"Date": None}}.get(path.suffix.lower())
     try:
-        fig.savefig(path, dpi=max(float(dpi), PRINT_DPI))
+        fig.savefig(path, dpi=max(float(dpi), PRINT_DPI), metadata=meta)
     except OSError as exc:
         raise ValueError(f"{path}: cannot write the figure ({exc})") from None
     return path
