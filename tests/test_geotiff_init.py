@@ -73,6 +73,12 @@ def test_init_refuses_without_georeference_or_over_a_case(tmp_path, capsys):
     assert main(["init", str(tmp_path / "c"), "--photo", str(tmp_path / "p.jpg"), *world]) == 0
     assert main(["init", str(tmp_path / "c"), "--photo", str(tmp_path / "p.jpg"), *world]) == 2
     assert "exists already" in capsys.readouterr().err
+    # an analyst's own vehicle file in the folder is never overwritten
+    (tmp_path / "e").mkdir()
+    (tmp_path / "e" / "vehicle.toml").write_text("# mine\n")
+    assert main(["init", str(tmp_path / "e"), "--photo", str(tmp_path / "p.jpg"), *world]) == 2
+    assert "vehicle.toml: exists already" in capsys.readouterr().err
+    assert (tmp_path / "e" / "vehicle.toml").read_text() == "# mine\n"
     assert (
         main(
             [

@@ -84,3 +84,22 @@ def test_origin_and_file(tmp_path):
 def test_missing_column_is_named():
     with pytest.raises(ValueError, match=r"missing column\(s\) yaw"):
         trajectory_table(circle_body().drop(columns="yaw"))
+
+
+def test_simulate_writes_the_trajectory(tmp_path, capsys):
+    import json
+
+    from yawkit import samples
+    from yawkit.cli import main
+
+    case = samples.passat_step_steer()
+    argv = ["simulate", str(case), "--out", str(tmp_path / "o"), "--model", "fast", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    tr = pd.read_csv(out["trajectory_csv"])
+    assert list(tr.columns) == list(TRAJECTORY_COLUMNS)
+    # the case's start: 53 km/h at (540212.35, 5549873.6), heading -21 deg (case.toml)
+    assert tr.speed_km_h.iloc[0] == pytest.approx(53.0, abs=0.05)
+    assert (tr.x_m.iloc[0], tr.y_m.iloc[0]) == pytest.approx((540212.35, 5549873.6), abs=0.01)
+    assert tr.heading_deg.iloc[0] == pytest.approx(-21.0, abs=0.01)
+    assert np.allclose(np.diff(tr.t_s.iloc[:-1]), 0.01)

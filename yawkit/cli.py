@@ -736,8 +736,9 @@ def _add_report(sub) -> None:
         description=(
             "Measure every mark of the case, invert to slips, estimate the critical speed, "
             "simulate, deposit the striated marks, overlay them on the photo and compare. "
-            "Writes DIR/report.html, DIR/report.pdf, DIR/marks.dxf, DIR/measurements.csv "
-            "and DIR/simulation/*.csv."
+            "Writes DIR/report.html, DIR/report.pdf, DIR/marks.dxf (CAD plan), "
+            "DIR/measurements.csv, DIR/gis/yawkit.gpkg and DIR/gis/*.geojson (GIS layers in "
+            "the photo's CRS) and DIR/simulation/*.csv (with trajectory.csv)."
         ),
     )
     p.add_argument("case", help="case TOML file")

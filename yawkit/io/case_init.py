@@ -86,7 +86,7 @@ def write_case_template(
     case_id : str, optional
         Case id (default: the folder name).
     force : bool
-        Overwrite an existing case.toml.
+        Overwrite an existing case.toml, vehicle.toml or tire.toml.
 
     Returns
     -------
@@ -97,15 +97,16 @@ def write_case_template(
     ------
     ValueError
         A photo without a georeference, an unknown vehicle or tire, an
-        existing case.toml (without ``force``).
+        existing case.toml, vehicle.toml or tire.toml (without ``force``).
     """
     from yawkit.io.georef import read_scale_points, read_world_file
 
     folder = Path(folder)
     photo = Path(photo).resolve()
     case = folder / "case.toml"
-    if case.exists() and not force:
-        raise ValueError(f"{case}: exists already (use --force to overwrite it)")
+    for p in (case, folder / "vehicle.toml", folder / "tire.toml"):
+        if p.exists() and not force:
+            raise ValueError(f"{p}: exists already (use --force to overwrite it)")
     veh_src = _parameter_file(vehicle, "vehicles", DEFAULT_VEHICLE)
     tire_src = _parameter_file(tire, "tires", DEFAULT_TIRE)
     with open_raster(photo) as src:
