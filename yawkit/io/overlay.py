@@ -50,6 +50,29 @@ def _length_label(length: float) -> str:
     return f"{length * 100:g} cm" if length < 1.0 else f"{length:g} m"
 
 
+def _scale_bar(ax, length: float, data_per_m: float, alpha: float = 0.5) -> AnchoredSizeBar:
+    """A white scale bar of ``length`` metres in the lower left of ``ax``.
+
+    ``data_per_m`` converts metres to the axes' data units (1/pixel size for
+    a panel in pixels, 1 for one in world coordinates).
+    """
+    bar = AnchoredSizeBar(
+        ax.transData,
+        length * data_per_m,
+        _length_label(length),
+        loc="lower left",
+        pad=0.4,
+        color="white",
+        frameon=True,
+        size_vertical=0,
+        fontproperties={"size": "small"},
+    )
+    bar.patch.set_facecolor("black")
+    bar.patch.set_alpha(alpha)
+    ax.add_artist(bar)
+    return bar
+
+
 def closeup_centres(
     markset: MarkSet,
     times: Sequence[float] = (),
@@ -284,22 +307,7 @@ class MarkOverlay:
         old = self._scalebars[index]
         if old is not None:
             old.remove()
-        length = nice_length(span_m)
-        bar = AnchoredSizeBar(
-            ax.transData,
-            length / self.pixel_size,
-            _length_label(length),
-            loc="lower left",
-            pad=0.4,
-            color="white",
-            frameon=True,
-            size_vertical=0,
-            fontproperties={"size": "small"},
-        )
-        bar.patch.set_facecolor("black")
-        bar.patch.set_alpha(0.5)
-        ax.add_artist(bar)
-        self._scalebars[index] = bar
+        self._scalebars[index] = _scale_bar(ax, nice_length(span_m), 1.0 / self.pixel_size)
 
     # -- output ------------------------------------------------------------
 
@@ -401,21 +409,7 @@ def _map_axes_style(ax, crs: str | None, scale_span: float, north: bool = True) 
     ax.tick_params(labelsize="x-small")
     for label in ax.get_xticklabels():
         label.set_rotation(30)
-    length = nice_length(scale_span)
-    bar = AnchoredSizeBar(
-        ax.transData,
-        length,
-        _length_label(length),
-        loc="lower left",
-        pad=0.4,
-        color="white",
-        frameon=True,
-        size_vertical=0,
-        fontproperties={"size": "small"},
-    )
-    bar.patch.set_facecolor("black")
-    bar.patch.set_alpha(0.6)
-    ax.add_artist(bar)
+    _scale_bar(ax, nice_length(scale_span), 1.0, alpha=0.6)
     if north:
         # the plan frame's +y is grid north (the CRS's, not true north)
         ax.annotate(
