@@ -205,11 +205,18 @@ def case_tread(tire, settings: Settings):
     )
 
 
-def deposit_case(sim, tread, settings: Settings):
-    """Step 5: deposit the striated marks of the simulated run (Section 5)."""
+def deposit_case(sim, tread, settings: Settings, track=None):
+    """Step 5: deposit the striated marks of the simulated run (Section 5).
+
+    ``track`` is ``prepare_track(sim.wheels)`` when the caller keeps it: a
+    slider that moves only the pitch or p% then skips validating the
+    WheelTrack again.
+    """
     from yawkit.marks import deposit_marks
 
-    return deposit_marks(sim.wheels, tread, p_percent=settings.p_percent)
+    return deposit_marks(
+        sim.wheels if track is None else track, tread, p_percent=settings.p_percent
+    )
 
 
 def compare_marks(inverted: dict, measured: dict, markset) -> tuple[dict, pd.DataFrame]:
@@ -343,7 +350,11 @@ class CaseAnalysis:
             self.progress(
                 f"depositing marks (p% = {s.p_percent:g}, T = {self.tread_pitch * 1e3:.1f} mm)"
             )
-            return deposit_case(self.simulation(), case_tread(self.sim_case.tire, s), s)
+            sim = self.simulation()
+            track = self._cached("track", (s.mu, s.v0), lambda: prepare_track(sim.wheels))
+            return deposit_case(sim, case_tread(self.sim_case.tire, s), s, track)
+
+        from yawkit.marks.deposition import prepare_track
 
         return self._cached("deposit", key, run)
 

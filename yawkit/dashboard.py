@@ -19,7 +19,11 @@ with ``widget.add_class``): ``yawkit-pitch`` and ``yawkit-p-percent`` (the
 sliders the tests move), ``yawkit-overlay`` (the overlay image),
 ``yawkit-numbers`` (the comparison numbers), ``yawkit-report-button`` (writes
 the report into ``YAWKIT_REPORT_DIR``) and ``yawkit-case`` (shows the case
-file's name).
+file's name). The case notebook adds ``yawkit-pitch-text`` (the exact T
+[mm]), ``yawkit-pattern``, ``yawkit-status`` (the settings in use, next to
+the controls), ``yawkit-live`` (critical speed and slips),
+``yawkit-report-status`` and the click tool's classes (:mod:`yawkit.digitise`).
+Cells tagged ``yawkit-dashboard-hide`` run but are not shown.
 """
 
 from __future__ import annotations
@@ -83,8 +87,35 @@ def _check_loopback(host: str) -> None:
         )
 
 
-def voila_command(notebook: Path, port: int, host: str = "127.0.0.1") -> list[str]:
-    """The command line of the child process that runs Voilà (see :func:`_child_main`)."""
+#: a kernel whose page is gone is stopped after this long without activity [s]
+CULL_IDLE_TIMEOUT = 120.0
+#: how often the server looks for such kernels [s]
+CULL_INTERVAL = 30.0
+
+
+def voila_command(
+    notebook: Path,
+    port: int,
+    host: str = "127.0.0.1",
+    cull_idle_timeout: float = CULL_IDLE_TIMEOUT,
+    cull_interval: float = CULL_INTERVAL,
+) -> list[str]:
+    """The command line of the child process that runs Voilà (see :func:`_child_main`).
+
+    Closing a page normally tells Voilà to shut its kernel down; a page that
+    goes without saying so (a crashed or killed browser, a lost connection)
+    leaves a kernel that Jupyter's culler stops once it has had no
+    connection and no activity for ``cull_idle_timeout`` [s], checked every
+    ``cull_interval`` [s]. A page that is open is never culled.
+
+    The page is rendered progressively: the widgets show while the cells
+    still run, so the case page appears before its analysis is done.
+    """
+    if not (cull_idle_timeout > 0 and cull_interval > 0):
+        raise ValueError(
+            f"cull_idle_timeout and cull_interval must be positive [s], got "
+            f"{cull_idle_timeout!r} and {cull_interval!r}"
+        )
     return [
         sys.executable,
         "-c",
@@ -97,6 +128,12 @@ def voila_command(notebook: Path, port: int, host: str = "127.0.0.1") -> list[st
         "--Voila.port_retries=0",  # a taken port is an error, not a silent move
         f"--template={TEMPLATE}",
         "--show_tracebacks=True",  # loopback only: the analyst sees why a cell failed
+        "--VoilaConfiguration.progressive_rendering=True",
+        # the culler takes whole seconds
+        f"--MappingKernelManager.cull_idle_timeout={max(1, round(cull_idle_timeout))}",
+        f"--MappingKernelManager.cull_interval={max(1, round(cull_interval))}",
+        "--MappingKernelManager.cull_connected=False",
+        "--MappingKernelManager.cull_busy=False",
     ]
 
 
@@ -232,6 +269,8 @@ def launch(
     startup_timeout: float = 60.0,
     log_path: str | os.PathLike | None = None,
     env: dict[str, str] | None = None,
+    cull_idle_timeout: float = CULL_IDLE_TIMEOUT,
+    cull_interval: float = CULL_INTERVAL,
 ) -> Dashboard:
     """Start Voilà on ``notebook`` for ``case`` and return once it accepts connections.
 
@@ -254,6 +293,10 @@ def launch(
         File for Voilà's output (default: a temporary file removed on stop).
     env : dict, optional
         Extra environment variables for Voilà and its kernels.
+    cull_idle_timeout, cull_interval : float
+        The kernel of a page that was closed without telling the server is
+        stopped after ``cull_idle_timeout`` [s] idle and unconnected, looked
+        for every ``cull_interval`` [s] (see :func:`voila_command`).
 
     Returns
     -------
@@ -284,6 +327,7 @@ def launch(
         raise ValueError(f"notebook: {notebook}: file not found")
     if find_spec("voila") is None:
         raise ValueError("the dashboard needs Voilà: pip install 'yawkit[dashboard]'")
+    voila_command(notebook, 1, host, cull_idle_timeout, cull_interval)  # checks the values
     report_dir = Path("yawkit-report" if report_dir is None else report_dir).resolve()
     child_env = {**os.environ, **(env or {})}
     child_env[ENV_CASE] = str(case)
@@ -304,7 +348,7 @@ def launch(
         use_port = free_port(host) if port is None else int(port)
         with log_path.open("wb") as log:
             proc = subprocess.Popen(
-                voila_command(notebook, use_port, host),
+                voila_command(notebook, use_port, host, cull_idle_timeout, cull_interval),
                 stdin=subprocess.DEVNULL,
                 stdout=log,
                 stderr=subprocess.STDOUT,

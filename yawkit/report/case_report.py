@@ -56,6 +56,13 @@ def _median(values) -> float:
     return float(np.median(v)) if v.size else float("nan")
 
 
+def pattern_text(pattern) -> str:
+    """The simulated pitch sequence in words: "uniform" or its relative lengths."""
+    if not pattern:
+        return "uniform"
+    return "repeating " + " / ".join(f"{float(v):.2f}" for v in pattern) + " (relative to T)"
+
+
 def _inputs_table(case) -> pd.DataFrame:
     cf, s = case.file, case.settings
     sim = case.sim_case
@@ -66,6 +73,7 @@ def _inputs_table(case) -> pd.DataFrame:
         ("vehicle", getattr(sim.vehicle, "name", "")),
         ("tire", f"{sim.tire.name} ({sim.tire.size})"),
         ("simulated tread pitch [mm]", f"{case.tread_pitch * 1e3:.2f}"),
+        ("simulated pitch pattern", pattern_text(s.pitch_pattern)),
         ("initial speed [km/h]", f"{s.v0 * 3.6:.1f}"),
         ("road mu [-]", f"{s.mu:g} (SD {cf.mu_sd:g})"),
         ("p% of eq. (18)", f"{s.p_percent:g}"),
@@ -157,6 +165,7 @@ def build_case_report(case) -> ReportDoc:
         "mu": case.settings.mu,
         "v0_m_s": case.settings.v0,
         "tread_pitch_m": case.tread_pitch,
+        "pitch_pattern": pattern_text(case.settings.pitch_pattern),
         "model": cf.model,
     }
     repro = reproducibility_block(cf.input_files(), params)
