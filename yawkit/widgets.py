@@ -155,8 +155,8 @@ def live_html(csf, slips: dict, tread_pitch: float) -> str:
 def numbers_html(rms) -> str:
     """The comparison numbers as a small HTML table."""
     rows = "".join(
-        f"<tr><td>{r.wheel}</td><td>{r.theta_rms_deg:.2f}</td>"
-        f"<td>{100 * r.S_rms_rel:.1f}</td><td>{1e3 * r.offset_rms_m:.0f}</td>"
+        f"<tr><td>{r.wheel}</td><td>{r.theta_rms_deg:.3f}</td>"
+        f"<td>{100 * r.S_rms_rel:.2f}</td><td>{1e3 * r.offset_rms_m:.1f}</td>"
         f"<td>{r.n_theta}</td></tr>"
         for r in rms.itertuples()
     )
@@ -339,11 +339,13 @@ class CaseDashboard:
         s = case.settings
         t_mm = round(measured_tread_pitch(case) * 1e3, 2)
         style = {"description_width": "initial"}
-        # the slider for coarse moves (0.1 mm), the box beside it for an exact typed T;
-        # the slider's grid runs through the measured T (+- 30 %)
-        span = round(0.3 * t_mm, 1)
+        # the slider for coarse moves, the box beside it for an exact typed T. A uniform
+        # pitch closes round the tire only as 2 pi r0 / n, so the simulated tread changes
+        # in steps of about 0.5 mm (one block at T ~ 32 mm, r0 ~ 0.32 m): the slider's
+        # step. Its grid runs through the measured T (+- 30 %).
+        span = 0.5 * round(0.6 * t_mm)
         self.pitch = w.FloatSlider(
-            value=t_mm, min=round(t_mm - span, 2), max=round(t_mm + span, 2), step=0.1,
+            value=t_mm, min=round(t_mm - span, 2), max=round(t_mm + span, 2), step=0.5,
             description="tread pitch T [mm]", continuous_update=False, readout=False,
             style=style, layout=w.Layout(width="320px"),
         )  # fmt: skip
@@ -372,7 +374,7 @@ class CaseDashboard:
         self.image = w.Image(value=photo_jpeg(case.image()), format="jpeg")
         self.image.layout = w.Layout(width="100%", max_width="1000px")
         self.closeup = w.Image(format="jpeg")
-        self.closeup.layout = w.Layout(width="370px")
+        self.closeup.layout = w.Layout(width="370px", display="none")  # shown once drawn
         self.closeup_note = w.HTML(layout=w.Layout(max_width="600px"))
         self.live = w.HTML()
         self.numbers = w.HTML()
@@ -402,6 +404,14 @@ class CaseDashboard:
         for widget in (self.pattern, self.p_percent, self.mu, self.speed):
             widget.observe(self._changed, names="value")
         self.report_button.on_click(self._report)
+        # every step the case runs, from here or from a script, shows in the status
+        previous = case.progress
+
+        def progress(msg: str) -> None:
+            self.status.value = f"{msg}..."
+            previous(msg)
+
+        case.progress = progress
         controls = w.VBox(
             [
                 w.HBox([self.pitch, self.pitch_text]),
@@ -442,17 +452,7 @@ class CaseDashboard:
         if self._ready:
             return
         t0 = time.perf_counter()
-        previous = self.case.progress
-
-        def progress(msg: str) -> None:
-            self.status.value = f"{msg}..."
-            previous(msg)
-
-        self.case.progress = progress
-        try:
-            self.case.run_all()
-        finally:
-            self.case.progress = previous
+        self.case.run_all()
         self._ready = True
         self._changed()
         if self.digitise_box.children:
@@ -506,11 +506,12 @@ class CaseDashboard:
             if ov.fig not in self._blitters:
                 self._blitters[ov.fig] = FigureBlitter(ov.fig, self.dpi)
             widget.value = self._blitters[ov.fig].jpeg()
+        self.closeup.layout.display = None
 
     # -- controls --------------------------------------------------------
     def _slider_moved(self, change) -> None:
-        # a typed T sets the slider too, which snaps it to its 0.1 mm step: that echo
-        # must not overwrite the typed value
+        # a typed T sets the slider too, which snaps it to its step: that echo must
+        # not overwrite the typed value
         if abs(change["new"] - self.pitch_text.value) < 0.5 * self.pitch.step + 1e-9:
             return
         self.pitch_text.value = round(float(change["new"]), 2)

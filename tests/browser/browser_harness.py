@@ -160,17 +160,37 @@ def chromium_page(
             pw.stop()
 
 
-def open_dashboard(session: BrowserSession, url: str, timeout_s: float = 45.0) -> float:
-    """Load the dashboard and wait until both sliders are shown; return the time [s]."""
+def open_dashboard_timed(session: BrowserSession, url: str, timeout_s: float = 45.0) -> dict:
+    """Load the dashboard; return when its widgets show and when its numbers are in [s].
+
+    The case page renders progressively: the controls and the photo show
+    first (``widgets``), the analysis then fills in the numbers (``ready``:
+    the numbers element has text). Both are measured from the request.
+    """
     page = session.page
     t0 = time.perf_counter()
     page.goto(url, wait_until="domcontentloaded", timeout=timeout_s * 1000)
-    left = max(1.0, timeout_s - (time.perf_counter() - t0))
+
+    def left() -> float:
+        return max(1.0, timeout_s - (time.perf_counter() - t0)) * 1000
+
     for sel in (PITCH, P_PERCENT):
-        page.locator(f"{sel} {HANDLE}").wait_for(state="visible", timeout=left * 1000)
-    for sel in (OVERLAY, NUMBERS):
-        page.locator(sel).first.wait_for(state="visible", timeout=left * 1000)
-    return time.perf_counter() - t0
+        page.locator(f"{sel} {HANDLE}").wait_for(state="visible", timeout=left())
+    page.locator(OVERLAY).first.wait_for(state="visible", timeout=left())
+    t_widgets = time.perf_counter() - t0
+    page.wait_for_function(
+        "(sel) => { const el = document.querySelector(sel);"
+        " return el !== null && el.textContent.trim().length > 0; }",
+        arg=NUMBERS,
+        timeout=left(),
+    )
+    page.locator(NUMBERS).first.wait_for(state="visible", timeout=left())
+    return {"widgets": t_widgets, "ready": time.perf_counter() - t0}
+
+
+def open_dashboard(session: BrowserSession, url: str, timeout_s: float = 45.0) -> float:
+    """Load the dashboard and wait until its widgets and numbers are shown; return the time [s]."""
+    return open_dashboard_timed(session, url, timeout_s)["ready"]
 
 
 def slider_value(session: BrowserSession, slider: str) -> float:

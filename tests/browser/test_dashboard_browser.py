@@ -33,7 +33,7 @@ def test_dashboard_in_headless_chromium(dashboard, browser, tmp_path, latency_lo
     assert dashboard.url.startswith("http://127.0.0.1:") and dashboard.running
 
     # 2.-3. open it in Chromium and wait for the widgets (bounded)
-    t_open = open_dashboard(browser, dashboard.url, timeout_s=45.0)
+    t_open = open_dashboard(browser, dashboard.url, timeout_s=120.0)
     assert dashboard.case.name in page.locator(CASE_LABEL).inner_text()
 
     # 4.-5. move the pitch and p% sliders with the keyboard; the overlay image and the
