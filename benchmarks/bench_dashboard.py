@@ -1,13 +1,16 @@
-"""Benchmark: slider-update latency of the case dashboard in headless Chromium.
+"""Benchmark: first page and slider-update latency of the case dashboard in headless Chromium.
 
-Target (issue 8): a slider update shows on the page within 1 s for the sample
-case. This starts the dashboard (``yawkit.dashboard.launch``) on a free
+Targets (issue 13): the first page within 10 s, a slider update on the page
+within 0.5 s, for the sample case. This starts the dashboard (``yawkit.dashboard.launch``) on a free
 loopback port, opens it in Debian's ``/usr/bin/chromium`` driven by Playwright
 (the browser-test harness, ``tests/browser/browser_harness.py``), moves each
 slider with the arrow keys, and measures in the page's own clock from the key
 press to the moment the new overlay image is decoded and painted and the new
 numbers are on the page. It prints the median, the 90th percentile and the
-maximum per slider, and the start-up times.
+maximum per slider, the start-up times (the page's widgets shown, and its
+numbers in: the page renders progressively), the kernel's own time per
+update (wall and CPU, from the dashboard's status line and a CPU clock in the
+kernel) and the machine's load, since the cores are shared.
 
 By default it serves notebook 03 on the bundled ``passat_step_steer`` case;
 ``--notebook`` and ``--case`` point it elsewhere (e.g. the browser tests'
@@ -20,6 +23,8 @@ Needs ``pip install -e '.[test]'`` and Debian's ``chromium``.
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import statistics
 import sys
 import tempfile
@@ -33,12 +38,31 @@ import browser_harness as harness  # noqa: E402
 
 from yawkit.dashboard import launch  # noqa: E402
 
-TARGET_S = 1.0  # issue 8: an update shows within 1 s
+TARGET_S = 0.5  # issue 13: an update shows within 0.5 s
+TARGET_FIRST_S = 10.0  # issue 13: the first page within 10 s
 
 
 def percentile(values: list[float], q: float) -> float:
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
+
+
+def kernel_cpu_per_update(case: Path) -> tuple[float, float]:
+    """CPU seconds of one pitch and one p% update of CaseDashboard, in this process."""
+    from yawkit.case import CaseAnalysis
+    from yawkit.widgets import CaseDashboard
+
+    board = CaseDashboard(CaseAnalysis(case), report_dir=tempfile.mkdtemp(), digitise=False)
+    board.start()
+    out = []
+    for widget, delta in ((board.pitch_text, 0.5), (board.p_percent, 1.0)):
+        best = float("inf")
+        for sign in (1, -1, 1):
+            t0 = time.process_time()
+            widget.value = widget.value + sign * delta
+            best = min(best, time.process_time() - t0)
+        out.append(best)
+    return out[0], out[1]
 
 
 def main() -> int:
@@ -67,11 +91,13 @@ def main() -> int:
         with launch(case, args.notebook, report_dir=tmp / "report") as board:
             t_server = time.perf_counter() - t0
             with harness.chromium_page(tmp / "chromium-profile", board.url) as session:
-                t_page = harness.open_dashboard(session, board.url)
+                t_page = harness.open_dashboard_timed(session, board.url, timeout_s=180.0)
                 print(f"notebook {board.notebook.name}, case {board.case.name}")
                 print(
-                    f"server listening after {t_server:.2f} s; widgets shown {t_page:.2f} s later"
+                    f"server listening after {t_server:.2f} s; after the request, widgets "
+                    f"shown in {t_page['widgets']:.2f} s, numbers in {t_page['ready']:.2f} s"
                 )
+                kernel_s = []
                 rows = []
                 for name, slider in (("pitch", harness.PITCH), ("p%", harness.P_PERCENT)):
                     lat = []
@@ -80,6 +106,11 @@ def main() -> int:
                         prefer = "ArrowLeft" if i % 2 else "ArrowRight"
                         key = harness.room_key(session, slider, prefer)
                         lat.append(harness.press_and_measure(session, slider, key)["latency"])
+                        status = session.page.locator(".yawkit-status")
+                        text = status.inner_text() if status.count() else ""
+                        m = re.search(r"updated in ([0-9.]+) s", text)
+                        if m:
+                            kernel_s.append(float(m.group(1)))
                     rows.append((name, lat))
                 errors = session.js_errors()
 
@@ -89,7 +120,21 @@ def main() -> int:
         print(f"{name:8s}{statistics.median(lat):9.3f}{percentile(lat, 0.9):9.3f}{max(lat):9.3f}")
     worst = max(max(lat) for _, lat in rows)
     verdict = "meets" if worst <= TARGET_S else "MISSES"
-    print(f"worst {worst:.3f} s: {verdict} the {TARGET_S:g} s target of issue 8")
+    print(f"worst {worst:.3f} s: {verdict} the {TARGET_S:g} s target of issue 13")
+    if kernel_s:
+        print(
+            f"in the kernel (status line), wall per update: median "
+            f"{statistics.median(kernel_s):.3f} s, max {max(kernel_s):.3f} s"
+        )
+    first = t_page["widgets"]
+    verdict = "meets" if first <= TARGET_FIRST_S else "MISSES"
+    print(f"first page (widgets) {first:.2f} s: {verdict} the {TARGET_FIRST_S:g} s target")
+    cpu = kernel_cpu_per_update(args.case)
+    print(
+        f"CPU time of one update in-process (pitch, then p%): {cpu[0]:.3f} s, {cpu[1]:.3f} s "
+        "(what an idle machine needs, before the page's own work)"
+    )
+    print(f"load average now: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"JavaScript errors on the console: {len(errors)}")
     print("(2 shared cores: timings are noisy)")
     return 0
