@@ -896,11 +896,21 @@ def _add_init(sub) -> None:
 def _run_init(args) -> None:
     from yawkit.io.case_file import WHEELS
     from yawkit.io.case_init import write_case_template
+    from yawkit.io.output import Outputs
 
     wheels = tuple(w.strip().upper() for w in args.wheels.split(",") if w.strip())
     bad = [w for w in wheels if w not in WHEELS]
     if bad or not wheels:
         raise UsageError(f"--wheels: give some of {','.join(WHEELS)}, got {args.wheels!r}")
+    # the files init writes: never an input (with --force), never through a link
+    guard = Outputs([args.photo, args.world, args.scale_points, args.vehicle, args.tire])
+    folder = Path(args.dir)
+    if not str(args.dir).strip():
+        raise UsageError("DIR: an empty path is not a folder; give the case folder")
+    if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
+        raise UsageError(f"DIR {args.dir}: is a symbolic link or a file; give a folder")
+    for name in ("case.toml", "vehicle.toml", "tire.toml"):
+        guard.check_file(folder / name, "DIR")
     try:
         case = write_case_template(
             args.dir,

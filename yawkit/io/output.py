@@ -105,12 +105,9 @@ class Outputs:
         self._targets.append(path)
 
     # -- registration ------------------------------------------------------
-    def file(self, path, flag: str = "--out") -> Path:
-        """Register an output file; return the temporary path to write it to.
-
-        The temporary file sits in the target's folder and keeps its suffix
-        (so a figure writer still picks the format from it).
-        """
+    def check_file(self, path, flag: str = "--out") -> Path:
+        """The checks of :meth:`file` without writing anything: not empty, not a
+        symbolic link, not a folder, not an input. Returns the path."""
         path = _check_path_text(path, flag)
         if path.is_symlink():
             raise OutputError(
@@ -119,6 +116,15 @@ class Outputs:
         if path.is_dir():
             raise OutputError(f"{flag} {path}: is a folder; give a file name")
         self._check_target(path, flag)
+        return path
+
+    def file(self, path, flag: str = "--out") -> Path:
+        """Register an output file; return the temporary path to write it to.
+
+        The temporary file sits in the target's folder and keeps its suffix
+        (so a figure writer still picks the format from it).
+        """
+        path = self.check_file(path, flag)
         parent = path.absolute().parent
         if not parent.is_dir():
             raise OutputError(f"{flag} {path}: the folder {parent} does not exist")
