@@ -251,3 +251,29 @@ def test_simulation_reports_progress_through_the_callback(capsys):
     assert all(isinstance(s, str) and s for s, _ in seen)
     out = capsys.readouterr()
     assert out.out == "" and out.err == ""
+
+
+def test_memory_error_becomes_a_one_line_refusal(monkeypatch, capsys, tmp_path):
+    # any MemoryError deep in a command: exit 2, one line, and the staged output removed
+    import yawkit.marks
+
+    def explode(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(yawkit.marks, "deposit_marks", explode)
+    wheels = tmp_path / "w.csv"
+    from yawkit.marks.synthetic import circle_track
+
+    circle_track(20.0, 10.0, math.radians(10.0), 28.0, 4000.0, duration=0.05).to_csv(
+        wheels, index=False
+    )
+    tire = tmp_path / "t.toml"
+    tire.write_text("[geometry]\nr0 = 0.317\n[vertical]\nc_R = 265000.0\n"
+                    "[tread]\nwidth = 0.195\nn_blocks = 60\n")  # fmt: skip
+    from yawkit.cli import main
+
+    before = sorted(p.name for p in tmp_path.iterdir())
+    assert main(["marks", str(wheels), "--tire", str(tire), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not enough memory" in err[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
