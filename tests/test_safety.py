@@ -277,3 +277,30 @@ def test_memory_error_becomes_a_one_line_refusal(monkeypatch, capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not enough memory" in err[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_dxf_bytes_do_not_depend_on_the_hash_seed(tmp_path):
+    # two processes with different PYTHONHASHSEED, as two `yawkit demo` runs are; the
+    # photo underlay (IMAGE) brings in the CLASS entries that ezdxf keeps in a set
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, test_safety as t\n"
+        "from yawkit.io.dxf import write_case_dxf\n"
+        "from yawkit.io.georef import Georef\n"
+        "g = Georef(0.004, 0.0, 0.0, -0.004, 512000.0, 5430001.0)\n"
+        "write_case_dxf(sys.argv[1], t._straight_marks(), photo='photo.jpg', georef=g,\n"
+        "               photo_size=(2000, 500), date='2021-07-17')\n"
+    )
+    digests = []
+    for seed in ("1", "4", "7"):  # without the sorted CLASSES, 4 and 7 differ from 1
+        out = tmp_path / f"seed{seed}.dxf"
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        env.pop("SOURCE_DATE_EPOCH", None)
+        subprocess.run(
+            [sys.executable, "-c", code, str(out)],
+            cwd=os.path.dirname(__file__), env=env, check=True, capture_output=True,
+        )  # fmt: skip
+        digests.append(hashlib.sha256(out.read_bytes()).hexdigest())
+    assert len(set(digests)) == 1, digests

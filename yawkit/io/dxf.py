@@ -30,7 +30,9 @@ The file is byte-reproducible: the header's dates ($TDCREATE, $TDUCREATE,
 $TDUPDATE, $TDUUPDATE) and ezdxf's "written by" stamps come from
 :func:`dxf_timestamp` (``SOURCE_DATE_EPOCH``, else the case's date, else a
 fixed date), and the GUIDs ($VERSIONGUID, $FINGERPRINTGUID) from that date
-and the drawing's layers, never from the clock or a random source.
+and the drawing's layers, never from the clock or a random source; the CLASSES
+section is written sorted (ezdxf fills it in set order, which changes with
+Python's hash seed from one run to the next).
 """
 
 from __future__ import annotations
@@ -117,6 +119,17 @@ def _freeze_metadata(doc, when: dt.datetime) -> None:
         doc.header["$DWGCODEPAGE"] = tocodepage(doc.encoding)
 
     doc._update_metadata = update_metadata  # ezdxf calls this on every write
+
+    # ezdxf registers the CLASS entries of the entity types in use from a set,
+    # whose order follows Python's per-process string hashing: write them sorted
+    classes = doc.classes
+    export_classes = classes.export_dxf
+
+    def export_sorted(tagwriter):
+        classes.classes = dict(sorted(classes.classes.items()))
+        export_classes(tagwriter)
+
+    classes.export_dxf = export_sorted
 
 
 def layer_name(kind: str, wheel: str) -> str:
