@@ -302,21 +302,26 @@ def test_slips_table_every_station_has_words():
 # ---------------------------------------------------------------------------
 # The samples against their own truth (issue 11, section 4)
 # ---------------------------------------------------------------------------
-# The bundled samples were deposited with the paper's literal kinematics (eq. 22 with
-# Code 5: blocks cross the patch at omega r_eff, r_eff ~ r0 - 2/3 dz), so their
-# striations do not follow the slip velocity v - omega r_d e_x of the tire model:
-# inverting the truth theta and S of truth.csv itself (no measurement involved) misses
-# the truth alpha by a median of 10.0 deg (step steer FR), 3.2 deg (RR), 3.8 deg (RL),
-# 6.8 deg (braking FR). The measurement adds only ~0.5 deg to that. These tests pass
-# once make_samples.py regenerates the samples with consistent kinematics (issue 11 s. 1).
+# The bundled samples are now deposited with the consistent kinematics (issue 11 s. 1):
+# their truth theta and S follow the tire model's forward relations (theta within 0.1 deg
+# and S within 0.3-0.4 % at the median of yawkit.marks.printed_theta_S). Inverting the
+# truth theta and S of truth.csv with the case's static-load imprint scale still misses
+# the truth alpha by a median 2.1 deg (step steer FL), 7.9 (FR), 1.7 (RL), 0.9 (RR) and
+# 1.8 (braking FL), 4.3 (FR): these marks are near free rolling (median s_x 0.004-0.03,
+# phi ~ 88-89 deg), where eq. (11) amplifies any pitch error, and the yaw's load
+# transfer moves the printed imprint pitch by -1.2 % (FR at 1.6 F_z,static) to +1.5 %
+# (FL, its printing shoulder on the larger radius) against the static-load scale, while
+# the 0.5 m S window over the 7-pitch sequence scatters S by 1-2 % (p90). RR passes.
 SAMPLES_INCONSISTENT = (
-    "samples deposited with the paper's kinematics: truth theta/S invert to truth alpha "
-    "only within a median 3-10 deg (step steer FR -10.0, RR -3.2, RL +3.8; braking FR "
-    "-6.8 deg); regenerate the samples with consistent kinematics (issue 11 s. 1)"
+    "near free rolling the truth theta/S invert with the static-load imprint scale only "
+    "within a median 1.7-7.9 deg (step steer FL 2.1, FR 7.9, RL 1.7; braking FL 1.8, FR "
+    "4.3 deg): load transfer moves the imprint pitch by -1.2..+1.5 % (issue 11 s. 1, 4)"
 )
-SAMPLE_MARKS = [("passat_step_steer", w) for w in ("FL", "FR", "RL", "RR")] + [
-    ("passat_braking_yaw", w) for w in ("FL", "FR")
-]
+_XF = pytest.mark.xfail(strict=True, reason=SAMPLES_INCONSISTENT)
+SAMPLE_MARKS = [
+    pytest.param("passat_step_steer", w, marks=() if w == "RR" else _XF)
+    for w in ("FL", "FR", "RL", "RR")
+] + [pytest.param("passat_braking_yaw", w, marks=_XF) for w in ("FL", "FR")]
 
 
 @pytest.fixture(scope="module")
@@ -329,7 +334,6 @@ def sample_cases():
     }
 
 
-@pytest.mark.xfail(strict=True, reason=SAMPLES_INCONSISTENT)
 @pytest.mark.parametrize(("name", "wheel"), SAMPLE_MARKS)
 def test_sample_truth_striations_invert_to_truth_alpha(sample_cases, name, wheel):
     from yawkit import samples

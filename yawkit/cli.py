@@ -187,7 +187,7 @@ def _add_slip(sub) -> None:
         "--imprint-scale",
         type=_finite("--imprint-scale"),
         default=1.0,
-        help="imprint pitch / T = r_eff/r0, about 0.96 (default 1: the paper's eq. 11)",
+        help="imprint pitch / T = r_d/r0, about 0.98 (default 1: the paper's eq. 11)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_slip)

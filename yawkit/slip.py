@@ -171,7 +171,9 @@ def slips_from_striations(
         Branch of eq. (11): ``"braking"`` takes phi <= 90 deg (braking or free
         rolling), ``"driving"`` takes phi > 90 deg.
     imprint_scale : float
-        Ratio of the imprint pitch to T, r_eff/r0 (see the module notes).
+        Ratio of the imprint pitch to T: r_d/r0 (about 0.98) for marks of the
+        consistent print kinematics, r_eff/r0 (about 0.96) for the paper's
+        literal eq. (22) (see the module notes).
         1.0 reproduces the paper.
 
     Returns

@@ -29,10 +29,11 @@ METHOD = [
     "- theta (eq. 11), phi = alpha + theta (eq. 12), s_x = tan(alpha)/tan(phi) (eq. 9), "
     "s_y = s_x tan(phi) = tan(alpha) (eq. 10). s_x is 0 for a free-rolling wheel, "
     "positive when braking, 1 when locked and negative when driven. Uncertainties are "
-    "propagated to first order from those of theta, S and T. A block prints at the "
-    "loaded contact patch, so the imprint pitch is T r_eff/r0 with r_eff = r_s (cot a't - "
-    "cot a''t)/(a''t - a't) (eqs. 17, 19, 20, 22), taken at each wheel's static load; "
-    "T in eq. (11) is scaled by that factor (about 0.96).",
+    "propagated to first order from those of theta, S and T. A block prints while it "
+    "crosses the contact patch at the tire's dynamic rolling radius r_d = (2 r0 + r_s)/3 "
+    "(Rill), so the imprint pitch is T r_d/r0, taken at each wheel's static load; T in "
+    "eq. (11) is scaled by that factor (about 0.98; with the paper's literal eq. 22, "
+    "kinematics = paper, r_eff/r0 of about 0.96).",
     "Critical speed: v = sqrt(mu g r) (eq. 1), r from a least-squares circle fitted to "
     "the measured centreline over the stated chord from the start of the mark, times "
     "sqrt(mean sin theta) (the share of the sliding friction across the path) and "
