@@ -137,8 +137,11 @@ def imprint_scales(vehicle, tire, kinematics: str = "consistent") -> dict[str, f
     r_d = r0 - dz/3 from the tire model's own radial law at the static load
     (as the vehicle models roll); with ``"paper"`` r_eff / r0 from
     eqs. (15), (17), (19), (20) with the tire's c_R. The load transfer of a
-    yaw changes either by well under 1 %; the outer shoulder's 1 + d_y kappa
-    on the mark's curvature (a few 0.1 %) is left out.
+    hard yaw moves it: on the sample step steer the printed pitch of the loaded
+    outer front wheel (1.6 F_z,static) is 1.2 % shorter, that of the unloaded
+    inner one 1.5 % longer (with the outer shoulder's 1 + d_y kappa on the
+    mark's curvature, left out here), which near free rolling moves alpha by
+    degrees (:func:`yawkit.marks.printed_theta_S` gives it per time step).
     """
     from yawkit.marks import imprint_scale
     from yawkit.tire.params import pack_tires
