@@ -219,3 +219,35 @@ def test_nan_inertia_refused_at_the_model_entry():
         with pytest.raises(ValueError, match="Ixz"):
             bad = dataclasses.replace(case.vehicle, Ixz=math.nan)
             simulate(bad, case.tire, case.maneuver, model)
+
+
+def test_case_plan_dxf_is_byte_reproducible(tmp_path, monkeypatch):
+    from yawkit.io.dxf import write_case_dxf
+
+    monkeypatch.delenv("SOURCE_DATE_EPOCH", raising=False)
+    ms = _straight_marks()
+    a = write_case_dxf(tmp_path / "a.dxf", ms, date="2021-07-17").read_bytes()
+    b = write_case_dxf(tmp_path / "b.dxf", ms, date="2021-07-17").read_bytes()
+    assert a == b
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1626480000")  # 2021-07-17 00:00 UTC
+    c = write_case_dxf(tmp_path / "c.dxf", ms).read_bytes()
+    assert c == a  # the same date by either route gives the same bytes
+
+
+def test_simulation_reports_progress_through_the_callback(capsys):
+    # the domain never prints: progress(stage, fraction) with fractions rising to 1
+    import dataclasses
+
+    from yawkit import samples
+    from yawkit.case_file import load_case
+    from yawkit.vehicle.simulate import simulate
+
+    case = load_case(samples.passat_step_steer())
+    man = dataclasses.replace(case.maneuver, t_end=1.6)
+    seen = []
+    simulate(case.vehicle, case.tire, man, "fast", 0.01, progress=lambda s, f: seen.append((s, f)))
+    fractions = [f for _, f in seen]
+    assert fractions[-1] == 1.0 and fractions == sorted(fractions) and len(fractions) >= 3
+    assert all(isinstance(s, str) and s for s, _ in seen)
+    out = capsys.readouterr()
+    assert out.out == "" and out.err == ""

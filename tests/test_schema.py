@@ -252,14 +252,6 @@ def test_absurd_vehicle_value_is_refused(write_case, case_dict, section, key, va
     _refused(write_case, case_dict, needle, name="vehicle.toml")  # through the case too
 
 
-def test_nan_inertia_is_refused_by_the_parameters_too():
-    # the fast model never read Ixz; a NaN must not wait for the full model's eigensolver
-    from yawkit.vehicle import builtin_vehicle
-
-    with pytest.raises(ValueError, match="Ixz: must be finite"):
-        builtin_vehicle().replace(Ixz=float("nan"))
-
-
 @pytest.mark.parametrize(
     ("section", "key", "value", "needle"),
     [
@@ -393,3 +385,106 @@ def test_version_names_the_commit():
     assert yawkit.__version__ == importlib.metadata.version("yawkit")
     if (root / ".git").exists():
         assert re.search(r"\+g[0-9a-f]{7,}", yawkit.__version__), yawkit.__version__
+
+
+def test_a_flag_is_checked_against_the_declared_range():
+    # a CLI flag (--step 1e-6 used to hang the measurement) gets the schema's own range
+    from yawkit.contracts.base import check_value
+    from yawkit.contracts.schema import MarkSchema, RoadSchema
+
+    assert check_value(MarkSchema, "step", 0.1, "--step") == 0.1
+    with pytest.raises(ValueError, match=r"^--step: must lie in \[0\.005, 5\] m, got 1e-06$"):
+        check_value(MarkSchema, "step", 1e-6, "--step")
+    with pytest.raises(ValueError, match=r"^--tread-pitch: 32\.65 looks like millimetres"):
+        check_value(MarkSchema, "tread_pitch", 32.65, "--tread-pitch")
+    with pytest.raises(ValueError, match=r"^--mu: must lie in \(0\.05, 1\.5\], got 0\.0$"):
+        check_value(RoadSchema, "mu", 0.0, "--mu")
+
+
+def test_a_union_is_named_as_its_members(write_case, case_dict):
+    case_dict["case"]["id"] = [1]
+    _refused(write_case, case_dict, "case.id: must be a string or an integer, got [1]")
+
+
+@pytest.mark.parametrize(
+    ("change", "needle"),
+    [
+        (_setter("tread", "n_blocks", 10**10), "tread.n_blocks: must lie in [1, 500]"),
+        (lambda t: t["tread"].__setitem__("n_block", t["tread"].pop("n_blocks")), "'n_blocks'?"),
+        (lambda t: t["friction"].__setitem__("mu_0", 1.1), "did you mean 'mu0'?"),
+    ],
+)
+def test_the_mark_models_tire_reader_is_the_schema(write_case, change, needle):
+    # `yawkit marks --tire` read the tread with rules of its own, ignoring other keys
+    from yawkit.marks import tread_from_mapping
+
+    tire = write_case.sample("tire.toml")
+    change(tire)
+    with pytest.raises(ValueError) as exc:
+        tread_from_mapping(tire, "tire.toml")
+    _one_line(exc, "tire.toml", needle)
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        # --step 1e-6 used to hang the measurement
+        (["measure", "x.jpg", "--world", "x.jgw", "--centerline", "c.csv", "--step", "1e-6"],
+         "argument --step: must lie in [0.005, 5] m, got 1e-06"),
+        (["slip", "--theta-deg", "35", "--mark-pitch", "0.041", "--tread-pitch", "32.65"],
+         "32.65 looks like millimetres"),
+        (["csf", "--chord", "20", "--middle-ordinate", "1.2", "--mu", "50"],
+         "argument --mu: must lie in (0.05, 1.5], got 50.0"),
+    ],
+)  # fmt: skip
+def test_cli_flags_have_the_schemas_ranges(tmp_path, capsys, argv, needle):
+    with pytest.raises(SystemExit) as exit_:  # argparse refuses the flag
+        main([*argv, *(["--out", str(tmp_path / "o.csv")] if argv[0] == "measure" else [])])
+    code = exit_.value.code
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and needle in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "o.csv").exists()
+
+
+def test_every_number_declares_its_range_and_unit():
+    # "ranges are declared once": every float key of every schema table has both bounds
+    # and a description ending with its unit in brackets ([-] for none), which the
+    # messages quote
+    import inspect
+    import re
+    import typing
+
+    from pydantic import BaseModel
+
+    from yawkit.contracts import base, schema
+
+    def number_kind(ann):
+        for cand in base._unwrap(ann):
+            if cand is float:
+                return "scalar"
+            if typing.get_origin(cand) in (list, tuple):
+                if float in base._unwrap(typing.get_args(cand)[0]):
+                    return "item"
+        return None
+
+    models = [
+        m
+        for m in vars(schema).values()
+        if inspect.isclass(m) and issubclass(m, BaseModel) and m.__module__ == schema.__name__
+    ]
+    assert len(models) > 20
+    missing = []
+    for model in models:
+        for key, info in model.model_fields.items():
+            kind = number_kind(info.annotation)
+            if kind is None:
+                continue
+            if kind == "scalar":
+                b = base._bounds(list(info.metadata)) | base._ann_bounds(info.annotation)
+            else:
+                b = base._ann_bounds(base._item(info.annotation))
+            bounded = ({"ge", "gt"} & set(b)) and ({"le", "lt"} & set(b))
+            unit = re.search(r"\[[^\[\]]+\]\s*$", info.description or "")
+            if not (bounded and unit):
+                missing.append(f"{model.__name__}.{key}")
+    assert not missing, missing

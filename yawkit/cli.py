@@ -55,6 +55,22 @@ def _nonneg(name: str) -> Callable[[str], float]:
     return check
 
 
+def _declared(model_name: str, key: str, name: str) -> Callable[[str], float]:
+    """A flag with the type and range its key has in the schema (yawkit.contracts.schema)."""
+    parse = _finite(name)
+
+    def check(text: str) -> float:
+        from yawkit.contracts import schema
+        from yawkit.contracts.base import check_value
+
+        try:
+            return check_value(getattr(schema, model_name), key, parse(text), name)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc).removeprefix(f"{name}: ")) from None
+
+    return check
+
+
 def _pitch(name: str) -> Callable[[str], float]:
     """A pitch in metres; 32.65 (millimetres) gets a clear one-line error."""
     parse = _finite(name)
@@ -86,7 +102,8 @@ def _emit(result: dict, as_json: bool, lines: Sequence[str]) -> None:
     if as_json:
         print(json.dumps({k: _json_value(v) for k, v in result.items()}, indent=2))
     else:
-        print("\n".join(lines))
+        # a file name with an undecodable byte must not break the print
+        print(_printable("\n".join(lines)))
 
 
 def _pm(value, sd, fmt: str) -> str:
@@ -297,7 +314,12 @@ def _add_csf(sub) -> None:
         type=_finite("--middle-ordinate"),
         help="middle ordinate M [m] (with --chord)",
     )
-    p.add_argument("--mu", type=_finite("--mu"), required=True, help="friction coefficient [-]")
+    p.add_argument(
+        "--mu",
+        type=_declared("RoadSchema", "mu", "--mu"),
+        required=True,
+        help="friction coefficient [-]",
+    )
     p.add_argument("--g", type=_finite("--g"), default=G, help=f"gravity [m/s^2] ({G})")
     p.add_argument("--sd-chord", type=_nonneg("--sd-chord"), default=0.0)
     p.add_argument("--sd-middle-ordinate", type=_nonneg("--sd-middle-ordinate"), default=0.0)
@@ -338,9 +360,12 @@ def _run_csf(args) -> None:
             from yawkit.io.tables import read_xy_csv
 
             pts = read_xy_csv(args.polyline)
-            est = csf.speed_from_polyline(
-                pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
-            )
+            try:
+                est = csf.speed_from_polyline(
+                    pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
+                )
+            except ValueError as exc:
+                raise ValueError(f"{args.polyline}: {exc}") from None
     except (ValueError, OSError) as exc:
         raise UsageError(str(exc)) from None
     out = est.to_dict()
@@ -368,7 +393,7 @@ def _add_marks(sub) -> None:
             "Run the striated yaw mark model of Wach & Zebala 2021 (Section 5, eqs. 13-26) "
             "on a WheelTrack CSV and write DIR/marks.dxf (layers STRIATIONS_FR, BORDER_FR, ...; "
             "metres in the plan frame) and DIR/striations.csv (wheel, stripe, k, t, x, y); "
-            "with --photo and --world also DIR/overlay.png."
+            "with --photo (a GeoTIFF, or an image with --world) also DIR/overlay.png."
         ),
     )
     p.add_argument("wheels", help="WheelTrack CSV (e.g. wheels.csv of yawkit simulate)")
@@ -379,20 +404,22 @@ def _add_marks(sub) -> None:
     )
     p.add_argument(
         "--p-percent",
-        type=_finite("--p-percent"),
+        type=_declared("DepositionSchema", "p_percent", "--p-percent"),
         default=95.0,
         help="mark where |Fy| >= p%% of mu Fz (eq. 18) [%%] (95)",
     )
     p.add_argument(
         "--mu",
-        type=_nonneg("--mu"),
+        type=_declared("RoadSchema", "mu", "--mu"),
         default=None,
         help="friction coefficient for eq. (18) [-] (default: the WheelTrack's mu column)",
     )
     p.add_argument("--out", required=True, help="output folder (created if missing)")
     _add_overwrite(p)
     p.add_argument("--photo", help="orthophoto of the real marks, for DIR/overlay.png")
-    p.add_argument("--world", help="world file of --photo (.jgw, .pgw, .tfw, .wld)")
+    p.add_argument(
+        "--world", help="world file of --photo (.jgw, .pgw, .tfw, .wld); none for a GeoTIFF"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_marks)
 
@@ -404,8 +431,8 @@ def _run_marks(args) -> None:
     from yawkit.io.tomlio import load_toml
     from yawkit.marks import deposit_marks, tread_from_mapping
 
-    if (args.photo is None) != (args.world is None):
-        raise UsageError("--photo and --world go together")
+    if args.world is not None and args.photo is None:
+        raise UsageError("--world goes with --photo")
     final = Path(args.out) if args.out else None
     with Outputs([args.wheels, args.tire, args.photo, args.world], args.overwrite) as outs:
         out = outs.folder(args.out, "--out")
@@ -413,11 +440,16 @@ def _run_marks(args) -> None:
         track = read_wheeltrack_csv(args.wheels)
         image = georef = None
         if args.photo is not None:  # read before anything is written
+            from yawkit.case import OVERVIEW_PX
             from yawkit.io.georef import read_world_file
-            from yawkit.io.images import read_image
+            from yawkit.io.raster import open_raster
 
-            georef = read_world_file(args.world)
-            image = read_image(args.photo, grey=False)
+            with open_raster(args.photo) as src:  # a large photo is shown by its overview
+                if args.world is None and src.georef is None:
+                    raise UsageError(f"{args.photo}: no embedded georeference: give --world")
+                georef = read_world_file(args.world) if args.world else src.georef
+                image, k = src.overview(OVERVIEW_PX)
+            georef = georef.decimated(k)
         marks = deposit_marks(track, tread, p_percent=args.p_percent, mu=args.mu)
         files = [write_markset_dxf(marks, out / "marks.dxf")]
         files.append(write_striations_csv(marks, out / "striations.csv"))
@@ -538,6 +570,11 @@ def _add_dashboard(sub) -> None:
 
 def _run_dashboard(args) -> None:
     from yawkit import dashboard
+    from yawkit.io.output import Outputs, case_inputs
+
+    # the report button writes there later: refuse a bad folder now, not in the browser
+    out = "yawkit-report" if args.out is None else args.out
+    Outputs(case_inputs(args.case)).check_folder(out, "--out")
 
     try:
         code = dashboard.serve(
@@ -621,7 +658,12 @@ def _add_measure(sub) -> None:
         action="store_true",
         help="the centreline's points run against the direction of travel: reverse them",
     )
-    p.add_argument("--step", type=_finite("--step"), default=0.1, help="station step [m] (0.1)")
+    p.add_argument(
+        "--step",
+        type=_declared("MarkSchema", "step", "--step"),
+        default=0.1,
+        help="station step [m] (0.1)",
+    )
     p.add_argument("--out", required=True, help="result CSV, one row per station")
     p.add_argument("--plot", help="write a diagnostic figure (PNG/PDF/SVG)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -768,8 +810,9 @@ def _add_report(sub) -> None:
         description=(
             "Measure every mark of the case, invert to slips, estimate the critical speed, "
             "simulate, deposit the striated marks, overlay them on the photo and compare. "
-            "Writes DIR/report.html, DIR/report.pdf, DIR/marks.dxf, DIR/measurements.csv "
-            "and DIR/simulation/*.csv."
+            "Writes DIR/report.html, DIR/report.pdf, DIR/marks.dxf (CAD plan), "
+            "DIR/measurements.csv, DIR/gis/yawkit.gpkg and DIR/gis/*.geojson (GIS layers in "
+            "the photo's CRS) and DIR/simulation/*.csv (with trajectory.csv)."
         ),
     )
     p.add_argument("case", help="case TOML file")
@@ -901,10 +944,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _printable(text: str) -> str:
+    """Text any stream can print: undecodable bytes of a file name as escapes."""
+    return str(text).encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def _one_line(text: str) -> str:
     """A message as one printable line (a file name may hold undecodable bytes)."""
-    line = " ".join(str(text).split())
-    return line.encode("utf-8", "backslashreplace").decode("utf-8")
+    return _printable(" ".join(str(text).split()))
 
 
 def _run(args) -> None:
@@ -926,7 +973,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``yawkit`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", UserWarning)
+        # every warning is recorded, never raised; UserWarnings are shown afterwards
+        warnings.simplefilter("always")
         try:
             _run(args)
             code = 0
