@@ -45,8 +45,8 @@ v - omega r_d e_x, with the dynamic rolling radius r_d = (2/3) r0 + (1/3) r_s
   60 km/h (alpha 2-40 deg, F_z 0.5-1.5 F_z,nom) a free-rolling wheel's
   striations lie 17 deg on average (up to 37 deg, worst at small alpha) from
   the tire's slip direction (consistent: 0.03 deg, up to 0.12 deg), and the
-  inverted s_x reads +0.018 to +0.022 high (up to 0.030), i.e. lightly
-  braked (consistent: +0.0006 at most on average, 0.004 at worst)
+  inverted s_x reads +0.018 to +0.021 high (up to 0.030), i.e. lightly
+  braked (consistent: +0.0005 at most on average, 0.006 at worst)
   (benchmarks/bench_mark_kinematics.py).
 
 With the consistent kinematics, theta and S at a station follow from the
