@@ -215,3 +215,55 @@ def test_light_mark_on_a_dark_road(measured):
     ok, dth, dS, _ = errors(case, res)
     assert ok.mean() >= 0.9
     assert np.median(dth) <= 0.5 and np.median(dS) <= 0.01
+
+
+# ---------------------------------------------------------------------------
+# Marks printed from a vehicle run's kinematics (issue 11, section 5)
+# ---------------------------------------------------------------------------
+
+
+def _track_case(s_x, wheel, t_range, seed, **appearance):
+    from yawkit.marks.synthetic import yaw_manoeuvre_track
+
+    spec = synth.CaseSpec(name="track", pixel_size=0.003, T=0.032, n_clicks=12, seed=seed)
+    source = synth.TrackSource(yaw_manoeuvre_track(s_x=s_x), wheel, t_range)
+    return synth.make_case(replace(spec, **appearance), source=source)
+
+
+@pytest.mark.parametrize(
+    "appearance",
+    [
+        {"seed": 1},
+        {"seed": 2, "texture": 0.16, "stones": 0.3, "blur_px": 1.1, "noise_dn": 4.0},
+        {"seed": 3, "pixel_size": 0.002, "jpeg_quality": 80, "grain": 0.015},
+        {"seed": 4, "texture": 0.06, "blur_px": 0.5, "jpeg_quality": None, "gradient": 0.3},
+    ],
+)
+def test_locked_wheel_smooth_mark_gives_no_striations(appearance):
+    # a locked wheel (omega = 0) prints no striations: the mark is a smooth band
+    seed = appearance.pop("seed")
+    case = _track_case(1.0, "FL", (2.0, 2.6), seed, **appearance)
+    assert len(case.stripe_s) == 0
+    tb = measure(case.image, case.georef, case.clicks, turn="left").table
+    assert tb.theta_deg.isna().all() and tb.S_m.isna().all()
+    assert (tb.reason == "no_striations").mean() >= 0.95, tb.reason.value_counts().to_dict()
+
+
+@pytest.mark.parametrize(
+    ("s_x", "wheel", "t_range", "pattern"),
+    [
+        (0.05, "FL", (2.0, 2.6), (0.88, 1.0, 1.12)),
+        (0.2, "FR", (3.0, 3.7), (0.8, 0.9, 1.0, 1.1, 1.2)),
+        (-0.1, "RL", (6.0, 7.0), (1.0,)),
+    ],
+)
+def test_marks_from_a_vehicle_run_have_no_S_bias(s_x, wheel, t_range, pattern):
+    # truth from the run's kinematics: S = |v| T / (r0 omega), theta = angle(v, v - omega rd e_x)
+    case = _track_case(s_x, wheel, t_range, 7, pitch_ratios=pattern, run_length=(3, 8))
+    tb = measure(case.image, case.georef, case.clicks).table
+    tr = case.truth_at(tb[["x_m", "y_m"]].to_numpy())
+    ok = (tb.reason == "").to_numpy()
+    assert ok.mean() > 0.4
+    bias = np.median(tb.S_m[ok] / tr.S_m[ok] - 1.0)
+    assert abs(bias) <= 0.003, bias
+    assert abs(np.median(tb.theta_deg[ok] - tr.theta_deg[ok])) <= 0.3

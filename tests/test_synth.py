@@ -156,3 +156,31 @@ def test_presets_cover_the_benchmark_matrix():
     assert {s.difficulty for s in specs} >= {"clean", "moderate", "hard"}
     with pytest.raises(ValueError, match="unknown"):
         synth.make_case("nope")
+
+
+def test_track_source_truth_follows_the_velocity_triangle():
+    # a wheel on a steady circle, alpha = 12 deg, braked: s_x = (v_x - r_d omega)/v_x = 0.1
+    import math
+
+    from yawkit.marks.synthetic import circle_track
+    from yawkit.slip import striations_from_slips
+
+    alpha, speed, rd, r0 = math.radians(12.0), 12.0, 0.305, 0.317
+    vx = speed * math.cos(alpha)
+    omega = vx * (1 - 0.1) / rd
+    track = circle_track(30.0, speed, alpha, omega, 4000.0, duration=1.0, r0=r0, rd=rd)
+    spec = synth.CaseSpec(name="circle", T=0.032, pitch_ratios=(1.0,), jitter=0.0, seed=3)
+    case = synth.make_case(spec, source=synth.TrackSource(track, "FR", (0.1, 0.9)))
+    # eqs. (9)-(12) with the imprint pitch T r_d / r0 (DESIGN.md, print kinematics)
+    n_blocks = round(2 * math.pi * r0 / 0.032)
+    T = 2 * math.pi * r0 / n_blocks
+    theta, S = striations_from_slips(alpha, 0.1, T, rd / r0)
+    tr = case.truth.iloc[len(case.truth) // 2]
+    assert tr.theta_deg == pytest.approx(math.degrees(float(theta)), abs=0.05)
+    assert tr.S_m == pytest.approx(float(S), rel=2e-3)
+    # the drawn stripes lie S apart along the mark
+    assert np.mean(np.diff(np.sort(case.stripe_s))) == pytest.approx(float(S), rel=5e-3)
+    # a locked wheel prints no striations
+    locked = circle_track(30.0, speed, alpha, 0.0, 4000.0, duration=1.0, r0=r0, rd=rd)
+    case = synth.make_case(spec, source=synth.TrackSource(locked, "FR", (0.1, 0.9)))
+    assert len(case.stripe_s) == 0 and not np.isfinite(case.truth.S_m).any()

@@ -379,6 +379,95 @@ def track_prior(
     return prior
 
 
+def persistent_runs(ok: np.ndarray, min_run: int = 3, max_skip: int = 1) -> np.ndarray:
+    """Chunks of the spectral track that belong to a persistent run of striations.
+
+    A striated mark shows its stripes in chunk after chunk along the mark (the
+    track may skip a chunk at a gap or a crossing feature), while the texture
+    of a smooth mark (a locked wheel) or of bare asphalt gives chance peaks in
+    isolated chunks, or in two overlapping ones that share half their pixels.
+    A run is a sequence of tracked chunks with at most ``max_skip`` untracked
+    ones between neighbours; it counts when it holds at least ``min_run``
+    tracked chunks (all of them when the mark has fewer chunks).
+
+    Parameters
+    ----------
+    ok : (n,) ndarray of bool
+        Chunks chosen by :func:`track_prior`.
+    min_run, max_skip : int
+        Chunks a run must hold; untracked chunks allowed between two of its chunks.
+
+    Returns
+    -------
+    (n,) ndarray of bool
+        True for the chunks in runs that count.
+    """
+    ok = np.asarray(ok, bool)
+    idx = np.flatnonzero(ok)
+    out = np.zeros(len(ok), bool)
+    need = min(min_run, len(ok))
+    if idx.size == 0:
+        return out
+    breaks = np.flatnonzero(np.diff(idx) > max_skip + 1)
+    for run in np.split(idx, breaks + 1):
+        if len(run) >= need:
+            out[run] = True
+    return out
+
+
+def revolution_stripes(
+    stripes_u: np.ndarray, s_med: float, n_range: tuple[int, int] = (24, 160), r_min: float = 0.5
+) -> int | None:
+    """Stripes per tire revolution, from the repeat of the tread's pitch sequence.
+
+    A tire lays its 3-5 pitch lengths in one fixed sequence round the
+    circumference, so the spacing of consecutive striations repeats every
+    n_blocks stripes. A window of a whole revolution averages the sequence
+    exactly; a window of a fixed length (2 m) does not, and leaves an error
+    of up to about the pitch spread times the share of the revolution it
+    misses, which does not average out over a short mark. The lag with the
+    highest autocorrelation of the detrended spacings (the smallest one
+    within 80 % of the best, against its multiples, at the top of its own
+    neighbourhood) is the revolution; None
+    when no lag reaches ``r_min`` (a uniform pitch, or a mark shorter than
+    two revolutions).
+
+    Parameters
+    ----------
+    stripes_u : (K,) ndarray
+        Positions of the stripes along the mark [m], in order.
+    s_med : float
+        Typical pitch S [m].
+    n_range : (int, int)
+        Blocks per revolution searched (passenger and truck tires: about 40-90).
+    r_min : float
+        Autocorrelation a revolution must reach [-].
+    """
+    d = np.diff(np.asarray(stripes_u, float))
+    good = (d > 0.4 * s_med) & (d < 1.8 * s_med)  # neighbours, not across a gap
+    if good.sum() < 2 * n_range[0]:
+        return None
+    trend = median_filter(np.where(good, d, np.median(d[good])), size=15, mode="nearest")
+    x = np.where(good, d / trend - 1.0, 0.0)
+    m = good.astype(float)
+    corr = {}
+    for n in range(n_range[0], min(n_range[1], len(d) // 2) + 1):
+        a, b, ma = x[:-n], x[n:], m[:-n] * m[n:]
+        if ma.sum() < max(n, 30):
+            continue
+        den = np.sqrt(np.sum(a * a * ma) * np.sum(b * b * ma))
+        corr[n] = float(np.sum(a * b * ma) / den) if den > 0 else 0.0
+    if not corr:
+        return None
+    top = max(corr.values())
+    if top < r_min:
+        return None
+    first = min(n for n, r in corr.items() if r >= 0.8 * top)
+    # the peak of that lag's neighbourhood (the smoothing spreads it over +-1 lag)
+    near = {n: r for n, r in corr.items() if abs(n - first) <= 3}
+    return int(max(near, key=near.get))
+
+
 def _parab(y3: np.ndarray) -> float:
     if len(y3) != 3:
         return 0.0
@@ -622,7 +711,10 @@ def estimate_striations(
     col_ok = valid.mean(axis=0) > 0.5
     y = normalise_band(data, valid, h, 0.05)
     p_lo = max(pitch_range[0], 0.8 * min_spacing_px * h)  # below: JPEG blocks and aliasing
-    prior = track_prior(spectral_prior(y, h, min(0.75, max(L, 0.1)), (p_lo, pitch_range[1])))
+    chunk = min(0.75, max(L, 0.1))
+    prior = track_prior(spectral_prior(y, h, chunk, (p_lo, pitch_range[1])))
+    # striations persist along a mark; chance peaks of the texture do not
+    prior.ok = prior.ok & persistent_runs(prior.ok)
     done(0.1)
     pc = _prior_curves(prior, u)
     if pc is None:
@@ -681,6 +773,10 @@ def estimate_striations(
     bias_S = np.zeros(n_st)
     len_t = np.full(n_st, np.nan)
     cnt_mask = (st.countable & col_ok) if COUNT_PERMISSIVE else coh
+    # a pitch window of a whole tire revolution, where the pitch sequence shows one
+    n_rev = None
+    if pitch_window is None:
+        n_rev = revolution_stripes(_stripe_positions(st.phase, coh, u), s_med)
     phase_c, segments = _bridge(st.phase, cnt_mask, h, s_med)
     edge = max(round(s_med / h), 1)
 
@@ -699,11 +795,16 @@ def estimate_striations(
             return np.nan, 0.0
         return -float(np.sum(q * xm * psi)) / info, info
 
+    # the stretches where the spectral track holds persistent striations (+- one chunk)
+    support = prior.u[prior.ok] - u0
     for i, s in enumerate(stations):
         a, b = _window(s, L, W_t, max(6 * s_med, 0.5 * W_t))
         j0, j1 = col(a + u0), col(b + u0)
         if j1 - j0 < 4 or (cimg[j1] - cimg[j0]) < 0.5 * (j1 - j0):
             reason[i] = "outside_image"
+            continue
+        if np.min(np.abs(support - s)) > chunk:
+            reason[i] = "no_striations"
             continue
         ncoh = ccoh[j1] - ccoh[j0]
         if ncoh * h < max(6 * s_med, 0.25 * W_t):
@@ -745,7 +846,10 @@ def estimate_striations(
         bias_t[i] = abs(0.5 * (a + b) - s)
         qual[i] = float(ncoh / max(j1 - j0, 1))
         # S: count stripes over the coherent runs inside the pitch window
-        a2, b2w = _window(s, L, W_s, W_s)  # full length: the pitch sequence must average out
+        W_i = W_s
+        if n_rev is not None:  # n_rev stripes at the local pitch
+            W_i = min(n_rev / float(np.median(st.k[col(s - 0.5 + u0) : col(s + 0.5 + u0) + 1])), L)
+        a2, b2w = _window(s, L, W_i, W_i)  # full length: the pitch sequence must average out
         bias_S[i] = abs(0.5 * (a2 + b2w) - s)
         k0, k1 = col(a2 + u0), col(b2w + u0)
         tot_len, tot_cyc, subs = 0.0, 0.0, []
@@ -791,6 +895,12 @@ def estimate_striations(
             S_sd_raw[i] = np.sqrt(var)
         if (i + 1) % 20 == 0:
             done(0.7 + 0.3 * (i + 1) / n_st)
+    # "too few striations" only where striations were measured nearby (within
+    # a pitch window): elsewhere, as on the smooth mark of a locked wheel, there are none
+    found = stations[np.isfinite(S)]
+    for i in np.flatnonzero(reason == "window_too_short"):
+        if found.size == 0 or np.min(np.abs(found - stations[i])) > W_s:
+            reason[i] = "no_striations"
     # pool the variances over neighbouring stations (within half a window)
     theta_sd = _pool(stations, theta_sd, 0.5 * W_t)
     S_sd = _pool(stations, S_sd_raw, 0.5 * W_s)
