@@ -200,3 +200,21 @@ def test_interval_covers_the_truth_of_the_samples(name, v0_km_h):
         else:
             # each wheel's own speed at the start of its mark
             assert lo <= start[wheel] <= hi, (wheel, lo, start[wheel], hi)
+
+
+def test_csf_cli_polyline_gives_the_start_speed_interval(tmp_path, capsys):
+    import json
+
+    from yawkit.cli import main
+
+    r = 30.0
+    pts = _arc(r, 15.0)
+    f = tmp_path / "mark.csv"
+    f.write_text("x,y\n" + "\n".join(f"{x:.4f},{y:.4f}" for x, y in pts))
+    args = ["csf", "--polyline", f, "--mu", "0.8", "--sd-mu", "0.08", "--fit-chord", "10"]
+    assert main([str(a) for a in args] + ["--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    v = 1.041 * math.sqrt(0.8 * G * r) * 3.6  # Amirault & MacInnis bias on eq. (1)
+    assert d["start_speed_km_h"] == pytest.approx(v, rel=1e-3)
+    half = 1.959964 * math.hypot(0.063, 0.05) * v
+    assert d["start_speed_km_h_hi95"] - d["start_speed_km_h"] == pytest.approx(half, rel=2e-3)

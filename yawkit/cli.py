@@ -321,6 +321,7 @@ def _add_csf(sub) -> None:
 def _run_csf(args) -> None:
     from yawkit import critical_speed as csf
 
+    start = None
     try:
         if args.chord is not None:
             if args.middle_ordinate is None:
@@ -341,6 +342,8 @@ def _run_csf(args) -> None:
             est = csf.speed_from_polyline(
                 pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
             )
+            if args.fit_start == 0.0:  # the speed at the start of the mark, honest interval
+                start = csf.speed_at_mark_start(pts, args.mu, args.sd_mu, args.fit_chord, g=args.g)
     except (ValueError, OSError) as exc:
         raise UsageError(str(exc)) from None
     out = est.to_dict()
@@ -349,6 +352,13 @@ def _run_csf(args) -> None:
         f"speed [m/s]   {_pm(est.speed, est.speed_sd, '.2f')}",
         f"speed [km/h]  {_pm(est.speed_km_h, est.speed_sd * KMH, '.1f')}",
     ]
+    if start is not None:
+        out.update({f"start_{k}": v for k, v in start.to_dict().items()})
+        lines.append(
+            f"speed at the start of the mark [km/h]  {start.speed * KMH:.1f}, 95 % interval "
+            f"{start.lo95 * KMH:.1f} to {start.hi95 * KMH:.1f}"
+        )
+        lines.append(csf.interval_sentence(args.mu, args.sd_mu))
     _emit(out, args.json, lines)
 
 
