@@ -249,6 +249,7 @@ class FigureBlitter:
         self.fig = fig
         fig.set_dpi(dpi)
         self._background = None
+        self._legends = []
 
     def _lines(self):
         return [ln for ax in self.fig.axes for ln in ax.lines]
@@ -266,14 +267,22 @@ class FigureBlitter:
             # the layout is fixed now: later draws of this figure skip it
             self.fig.set_layout_engine("none")
             self._background = canvas.copy_from_bbox(self.fig.bbox)
+            # the legends' pixels, pasted back over the lines (cheaper than drawing them)
+            renderer = canvas.get_renderer()
+            self._legends = [
+                canvas.copy_from_bbox(
+                    ax.get_legend().get_window_extent(renderer).expanded(1.02, 1.05)
+                )
+                for ax in self.fig.axes
+                if ax.get_legend() is not None
+            ]
             for ln in lines:
                 ln.set_visible(True)
         canvas.restore_region(self._background)
         for ln in lines:
             ln.axes.draw_artist(ln)
-        for ax in self.fig.axes:
-            if ax.get_legend() is not None:
-                ax.draw_artist(ax.get_legend())
+        for region in self._legends:
+            canvas.restore_region(region)
         rgba = np.asarray(canvas.buffer_rgba())
         ok, buf = cv2.imencode(
             ".jpg", cv2.cvtColor(rgba, cv2.COLOR_RGBA2BGR), [cv2.IMWRITE_JPEG_QUALITY, quality]

@@ -1,0 +1,156 @@
+"""The dashboard's plain functions and its controls, without a browser."""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from yawkit import samples
+from yawkit.widgets import FigureBlitter, closeup_station, live_html, pattern_name
+
+
+class _Res:
+    def __init__(self, table):
+        self.table = table
+
+
+def test_closeup_goes_where_the_measured_pitch_steps():
+    s = np.arange(0.0, 6.0, 0.1)
+    S = np.where(s < 3.05, 0.030, 0.036)  # a pitch step at s = 3.1 m
+    S[10] = 0.050  # one outlier station: the running median ignores it
+    table = pd.DataFrame({"s_m": s, "S_m": S, "x_m": 100.0 + s, "y_m": 200.0 + 0 * s})
+    flat = table.assign(S_m=0.031)
+    wheel, at, xy = closeup_station({"FL": _Res(flat), "RR": _Res(table)})
+    assert wheel == "RR" and 2.8 <= at <= 3.3
+    np.testing.assert_allclose(xy, [100.0 + at, 200.0])
+    with pytest.raises(ValueError, match="no mark has measured S"):
+        closeup_station({"FL": _Res(table.assign(S_m=np.nan))})
+
+
+def test_live_table_shows_the_critical_speed_and_slip_medians():
+    csf = pd.DataFrame({"wheel": ["FR"], "radius_m": [28.2], "speed_km_h": [58.4]})
+    slips = {"FR": pd.DataFrame({"alpha_deg": [10.0, 12.0, np.nan], "s_x": [0.1, 0.3, np.nan]})}
+    html = live_html(csf, slips, 0.03265)
+    assert "T = 32.65 mm" in html
+    row = "<td>FR</td><td>28.2</td><td>58.4</td><td>11.00</td><td>0.200</td><td>2 of 3</td>"
+    assert row in html
+
+
+def test_pattern_names():
+    assert pattern_name(None) == "uniform"
+    assert pattern_name((0.85, 1.0, 1.15)).startswith("3-pitch sequence (0.85")
+    assert pattern_name((0.9, 1.1)) == "0.9 / 1.1"
+
+
+def test_blitted_figure_matches_a_full_drawing_and_follows_the_lines():
+    import cv2
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(4, 3), dpi=50)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.imshow(np.random.default_rng(0).integers(0, 255, (60, 80)), cmap="gray")
+    (line,) = ax.plot([0, 79], [0, 59], color="red", lw=3, label="line")
+    ax.legend(loc="upper right")
+    blit = FigureBlitter(fig, 50)
+
+    def full() -> np.ndarray:
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=50)
+        return cv2.imdecode(np.frombuffer(buf.getvalue(), np.uint8), cv2.IMREAD_COLOR)
+
+    def decode(jpeg: bytes) -> np.ndarray:
+        return cv2.imdecode(np.frombuffer(jpeg, np.uint8), cv2.IMREAD_COLOR)
+
+    def red_slope(img: np.ndarray) -> float:
+        """Slope (rows per column) of the red pixels: > 0 down-right, < 0 up-right."""
+        rows, cols = np.nonzero((img[..., 2] > 180) & (img[..., 1] < 90) & (img[..., 0] < 90))
+        assert len(rows) > 50, "no red line drawn"
+        return float(np.polyfit(cols, rows, 1)[0])
+
+    first = decode(blit.jpeg())
+    assert np.abs(first.astype(int) - full()).mean() < 4.0  # JPEG noise only
+    # imshow puts row 0 on top: the line from (0, 0) to (79, 59) runs down-right
+    assert red_slope(first) == pytest.approx(59 / 79, rel=0.1)
+    line.set_data([0, 79], [59, 0])  # the other diagonal
+    second = decode(blit.jpeg())
+    assert np.abs(second.astype(int) - full()).mean() < 4.0
+    assert red_slope(second) == pytest.approx(-59 / 79, rel=0.1)
+
+
+@pytest.fixture(scope="module")
+def board(tmp_path_factory):
+    pytest.importorskip("ipympl")
+    from yawkit.case import CaseAnalysis
+    from yawkit.widgets import CaseDashboard
+
+    b = CaseDashboard(
+        CaseAnalysis(samples.passat_step_steer()), tmp_path_factory.mktemp("r"), digitise=False
+    )
+    b.start()
+    return b
+
+
+@pytest.mark.slow
+def test_pitch_control_starts_at_the_marks_T_and_keeps_typed_values(board):
+    # the sample case's marks: tread_pitch = 0.03265 m; its tire file: 64 blocks of 31.12 mm
+    assert board.pitch_text.value == pytest.approx(32.65, abs=1e-12)
+    assert board.case.tread_pitch == pytest.approx(0.03265, abs=1e-15)
+    assert board.case.default_tread_pitch == pytest.approx(0.03112, abs=5e-5)
+    board.pitch_text.value = 32.63
+    assert board.case.settings.tread_pitch == pytest.approx(0.03263, abs=1e-15)
+    assert "T = 32.63 mm" in board.status.value
+    # the slider snaps to its 0.5 mm grid; that echo leaves the typed value alone
+    assert abs(board.pitch.value - 32.63) <= 0.25
+    board.pitch.value = 32.65  # an echo from the page
+    assert board.pitch_text.value == 32.63
+    board.pitch.value = 33.15  # a real move: one step
+    assert board.pitch_text.value == 33.15 and "T = 33.15 mm" in board.status.value
+    board.pitch_text.value = 32.65
+
+
+@pytest.mark.slow
+def test_live_slips_follow_the_pitch_by_eq_11(board):
+    """alpha = asin(S sin(theta) / (k T)) - theta, eq. (11), k the imprint scale."""
+    board.pitch_text.value = 34.0
+    html = board.live.value
+    assert "T = 34.00 mm" in html
+    t = board.case.measurements()["FR"].table
+    k = board.case.imprint_scales["FR"]
+    th, S = np.radians(t.theta_deg.to_numpy()), t.S_m.to_numpy()
+    with np.errstate(invalid="ignore"):
+        alpha = np.degrees(np.arcsin(S * np.sin(th) / (k * 0.034)) - th)
+    ok = np.isfinite(alpha) & (alpha >= 0)
+    expected = float(np.median(alpha[ok]))
+    row = next(r for r in html.split("<tr>") if r.startswith("<td>FR</td>"))
+    shown = float(row.split("<td>")[4].split("</td>")[0])
+    assert shown == pytest.approx(expected, abs=0.02)
+    board.pitch_text.value = 32.65
+
+
+@pytest.mark.slow
+def test_critical_speed_follows_mu_by_eq_1(board):
+    """v = sqrt(mu g r), eq. (1): the shown speed for the fitted radius."""
+    board.mu.value = 0.80
+    row = next(r for r in board.live.value.split("<tr>") if r.startswith("<td>FR</td>"))
+    radius, speed = (float(row.split("<td>")[i].split("</td>")[0]) for i in (2, 3))
+    r = float(board.case.critical_speed().set_index("wheel").radius_m["FR"])
+    assert radius == pytest.approx(r, abs=0.05)
+    assert speed == pytest.approx(3.6 * math.sqrt(0.80 * 9.81 * r), abs=0.1)
+    board.mu.value = 0.95
+
+
+@pytest.mark.slow
+def test_report_records_the_chosen_pattern(board):
+    board.pattern.value = "3-pitch sequence (0.85 / 1.00 / 1.15)"
+    assert board.case.settings.pitch_pattern == (0.85, 1.0, 1.15)
+    board._report()
+    html = (board.report_dir / "report.html").read_text(encoding="utf-8")
+    assert "repeating 0.85 / 1.00 / 1.15 (relative to T)" in html
+    assert "wrote" in board.report_status.value
+    board.pattern.value = "uniform"
