@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from yawkit.constants import KMH
+
 #: Relative pitch lengths offered for a non-uniform shoulder (3 pitch classes).
 PITCH_PATTERNS = {
     "uniform": None,
@@ -375,8 +377,8 @@ class CaseDashboard:
             continuous_update=False, style=style, layout=w.Layout(width="420px"),
         )  # fmt: skip
         self.speed = w.FloatSlider(
-            value=round(s.v0 * 3.6, 1), min=max(5.0, round(0.5 * s.v0 * 3.6)),
-            max=round(1.5 * s.v0 * 3.6), step=0.5, description="initial speed [km/h]",
+            value=round(s.v0 * KMH, 1), min=max(5.0, round(0.5 * s.v0 * KMH)),
+            max=round(1.5 * s.v0 * KMH), step=0.5, description="initial speed [km/h]",
             continuous_update=False, style=style, layout=w.Layout(width="420px"),
         )  # fmt: skip
         self.status = w.HTML("starting...")
@@ -553,7 +555,7 @@ class CaseDashboard:
             pattern=PITCH_PATTERNS[self.pattern.value],
             p_percent=self.p_percent.value,
             mu=self.mu.value,
-            v0=self.speed.value / 3.6,
+            v0=self.speed.value / KMH,
         )
         if self._overlay is None:
             self._build_overlay()
@@ -566,15 +568,24 @@ class CaseDashboard:
         )
 
     def _report(self, button=None) -> None:
+        from yawkit.io.output import Outputs
         from yawkit.report.case_report import write_case_report
 
         if not self._ready:
             self.report_status.value = "the analysis is still running"
             return
         self.report_status.value = "writing the report..."
-        # the report takes the settings from the case: pitch, pattern, p%, mu, v0
-        files = write_case_report(self.case, self.report_dir)
-        self.report_status.value = f"wrote {files['report.html']} and {len(files) - 1} more files"
+        # the report takes the settings from the case: pitch, pattern, p%, mu, v0; the same
+        # safe output as `yawkit report`: no input overwritten, no foreign folder, no links
+        try:
+            with Outputs(self.case.file.input_files().values()) as outs:
+                stage = outs.folder(self.report_dir, "report folder")
+                files = write_case_report(self.case, stage)
+        except (ValueError, OSError) as exc:
+            self.report_status.value = f"report not written: {exc}"
+            return
+        html = self.report_dir / Path(files["report.html"]).relative_to(stage)
+        self.report_status.value = f"wrote {html} and {len(files) - 1} more files"
 
     def _ipython_display_(self):
         from IPython.display import display

@@ -88,6 +88,20 @@ class Georef:
         p = np.atleast_2d(np.asarray(xy, float))
         return np.linalg.solve(self.matrix, (p - self.origin).T).T
 
+    def shifted(self, col0: float, row0: float) -> Georef:
+        """The Georef of a window whose first pixel is pixel (col0, row0) of this one."""
+        c, f = self.pixel_to_world([col0, row0])[0]
+        return Georef(self.A, self.D, self.B, self.E, c, f, source=self.source)
+
+    def decimated(self, k: int) -> Georef:
+        """The Georef of an overview in which pixel i covers pixels [k i, k i + k).
+
+        The overview pixel's centre is the mean of the centres it covers,
+        (k - 1)/2 pixels in from the corner pixel's centre.
+        """
+        c, f = self.pixel_to_world([0.5 * (k - 1), 0.5 * (k - 1)])[0]
+        return Georef(k * self.A, k * self.D, k * self.B, k * self.E, c, f, source=self.source)
+
 
 def read_world_file(path) -> Georef:
     """Read a world file, checking it has six finite numbers.
@@ -97,9 +111,12 @@ def read_world_file(path) -> Georef:
     ValueError
         If the file is missing or malformed; the message names the file.
     """
+    from yawkit.io.raster import refuse_image
+
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: world file not found")
+    refuse_image(path, "world file")
     try:
         text = path.read_text(encoding="utf-8", errors="strict")
     except (UnicodeDecodeError, OSError) as exc:
@@ -157,17 +174,16 @@ def read_scale_points(path) -> Georef:
         120.5,880.0,5.000
         1910.0,902.5,
     """
-    import pandas as pd
-
-    from yawkit.io.tables import read_csv_checked
+    from yawkit.io.tables import numeric_columns, read_csv_checked
 
     path = Path(path)
     df = read_csv_checked(path, "scale-points file")
     cols = {c.strip().lower(): c for c in df.columns}
     if not {"col", "row", "distance_m"} <= set(cols) or len(df) != 2:
         raise ValueError(f"{path}: needs columns col,row,distance_m and exactly two rows")
-    pts = df[[cols["col"], cols["row"]]].to_numpy(float)
-    dist = pd.to_numeric(df[cols["distance_m"]], errors="coerce").dropna()
+    num = numeric_columns(df[[cols["col"], cols["row"], cols["distance_m"]]], path)
+    pts = num.iloc[:, :2].to_numpy(float)
+    dist = num.iloc[:, 2].dropna()
     if not np.all(np.isfinite(pts)) or dist.empty:
         raise ValueError(f"{path}: NaN in the points or no distance_m given")
     return georef_from_scale_points(pts[0], pts[1], float(dist.iloc[0]), source=str(path))

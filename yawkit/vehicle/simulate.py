@@ -8,8 +8,9 @@ Example::
                    step_steer(53 / 3.6, 7.85), model="full")
     run.body, run.wheels          # DataFrames; run.to_csv("out")
 
-Case file (TOML; paths relative to the case file; other sections, e.g. the
-photo and marks of a case, are ignored here)::
+Case file (TOML; paths relative to the case file; the schema with every
+unit and range is :class:`yawkit.contracts.schema.CaseSchema`; a ``[photo]``
+and ``[[marks]]`` are validated but not needed here)::
 
     [vehicle]
     file = "vehicle.toml"
@@ -31,22 +32,29 @@ photo and marks of a case, are ignored here)::
     yaw0_deg = 0.0
     dt_out = 0.001              # output step [s]
     [road]
-    mu = 0.95
+    mu = 0.95                   # the friction measured on site [-]
+    mu_kind = "peak"            # or "sliding" (skid test, drag sled)
+
+The road's mu is what the analyst measured: :func:`yawkit.case_file.run_case`
+re-references the tire (:func:`yawkit.tire.road.scale_to_road`) so that each
+wheel reaches that mu at its static load, as its peak F_M/F_z (``mu_kind =
+"peak"``) or its sliding F_S/F_z (``"sliding"``). The WheelTrack's ``mu``
+column of :func:`simulate` is the lateral friction limit F_yM/F_z each tire
+reaches at its current load on the maneuver's road, which eq. (18) of the
+reference paper compares F_y with.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 
-from yawkit.io.tomlio import load_toml
-from yawkit.tire.params import TireParams, load_tire
+from yawkit.contracts.schema import ManeuverSchema, RoadSchema
+from yawkit.tire.params import TireParams
+from yawkit.vehicle import _tires
 from yawkit.vehicle._integrate import integrate
 from yawkit.vehicle.full import FullModel
-from yawkit.vehicle.maneuver import Maneuver, TimeTable, read_maneuver_csv
-from yawkit.vehicle.params import VehicleParams, load_vehicle
+from yawkit.vehicle.maneuver import Maneuver, TimeTable, maneuver_tables, ramp_table
+from yawkit.vehicle.params import VehicleParams
 from yawkit.vehicle.planar import PlanarModel
 from yawkit.vehicle.result import SimResult, TableBuilder, time_major
 
@@ -58,8 +66,47 @@ RTOL = 1e-4
 _OUT_CHUNK = 2000  # output samples evaluated per vectorised call
 
 
+#: Most output samples of one run: bounds the memory of a tiny dt_out or a huge
+#: t_end (1e6 samples is 1000 s at 1 kHz, ~1 GB of WheelTrack).
+MAX_OUTPUT_SAMPLES = 1_000_000
+
+
+def check_finite_params(params, what: str) -> None:
+    """Refuse a parameter set with a NaN or infinite number in any field.
+
+    The schema refuses them when a file is read; this guards the model entry
+    for parameters built in code (a NaN inertia otherwise surfaces as
+    "Eigenvalues did not converge", or as NaN states in the fast model).
+    """
+    import dataclasses
+
+    if not dataclasses.is_dataclass(params):
+        return
+    name = getattr(params, "name", "") or type(params).__name__
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        if isinstance(value, (str, bytes, dict)) or value is None:
+            continue
+        try:
+            arr = np.asarray(value, float)
+        except (TypeError, ValueError):
+            continue
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{what} {name}: {f.name} must be a finite number, got {value!r}")
+
+
 def make_model(vehicle: VehicleParams, tire, maneuver: Maneuver, model: str = "full"):
-    """The model object (:class:`FullModel` or :class:`PlanarModel`)."""
+    """The model object (:class:`FullModel` or :class:`PlanarModel`).
+
+    Raises
+    ------
+    ValueError
+        For an unknown model, or a NaN or infinite vehicle or tire parameter
+        (named in the message).
+    """
+    check_finite_params(vehicle, "vehicle")
+    for t in tire if isinstance(tire, (list, tuple)) else [tire]:
+        check_finite_params(t, "tire")
     if model == "full":
         return FullModel(vehicle, tire, maneuver)
     if model == "fast":
@@ -103,7 +150,7 @@ def simulate(
     rtol: float = RTOL,
     stop_at_rest: bool = True,
     y0: np.ndarray | None = None,
-    progress: bool = False,
+    progress=None,
 ) -> SimResult:
     """Simulate a maneuver and return the body motion and the WheelTrack.
 
@@ -125,8 +172,8 @@ def simulate(
         < 0.05 m/s and yaw rate < 0.02 rad/s).
     y0 : ndarray, optional
         Initial state of the model instead of its default.
-    progress : bool
-        Show the simulated time on stderr.
+    progress : callable, optional
+        ``progress(stage, fraction)`` as the simulated time advances.
 
     Returns
     -------
@@ -134,6 +181,12 @@ def simulate(
     """
     if not (np.isfinite(dt_out) and 0 < dt_out <= 0.1):
         raise ValueError(f"dt_out: must lie in (0, 0.1] s, got {dt_out}")
+    n_out = maneuver.t_end / dt_out
+    if not n_out <= MAX_OUTPUT_SAMPLES:
+        raise ValueError(
+            f"t_end / dt_out = {maneuver.t_end:g} s / {dt_out:g} s gives {n_out:.3g} output "
+            f"samples; at most {MAX_OUTPUT_SAMPLES:.0e}: raise dt_out or lower t_end"
+        )
     mdl = make_model(vehicle, tire, maneuver, model)
     start = mdl.initial_state() if y0 is None else np.asarray(y0, float)
     if start.shape != (mdl.n_state,):
@@ -152,147 +205,40 @@ def simulate(
         f_single=getattr(mdl, "rhs1", None),
     )
     body, wheels = model_tables(mdl, t, Y, mdl.tires.r0, maneuver.mu)
+    # eq. (18)'s friction: the lateral limit each tire reaches at its load on this road
+    wheels["mu"] = _tires.lateral_friction(mdl.tires, wheels["Fz"].to_numpy(), maneuver.mu)
     meta = {"vehicle": vehicle.name, "maneuver": maneuver.name, "states": Y}
     return SimResult(body, wheels, model, stats, meta)
 
 
-# ---------------------------------------------------------------------------
-# Case files
-# ---------------------------------------------------------------------------
+def maneuver_from_schema(
+    spec: ManeuverSchema, road: RoadSchema, table: dict | None = None, name: str = "case"
+) -> Maneuver:
+    """Build the :class:`Maneuver` of a case's validated [maneuver] and [road] tables.
 
-_MANEUVER_KEYS = {
-    "v0",
-    "v0_km_h",
-    "t_end",
-    "steer_deg",
-    "steer_start",
-    "steer_ramp",
-    "brake",
-    "brake_start",
-    "brake_ramp",
-    "drive",
-    "table",
-    "x0",
-    "y0",
-    "yaw0_deg",
-    "dt_out",
-}
-_ROAD_KEYS = {"mu"}
-
-
-@dataclass(frozen=True)
-class Case:
-    """A simulation case read from TOML: parameters and inputs, ready to run."""
-
-    vehicle: VehicleParams
-    tire: TireParams
-    maneuver: Maneuver
-    dt_out: float
-    path: Path
-
-
-def _file(section: dict, name: str, base: Path, where: str) -> Path:
-    if "file" not in section:
-        raise ValueError(f'{where}: [{name}] needs file = "..."')
-    p = Path(str(section["file"]))
-    return p if p.is_absolute() else base / p
-
-
-def _num(table: dict, key: str, default, where: str) -> float:
-    val = table.get(key, default)
-    try:
-        val = float(val)
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}: {key} must be a number, got {val!r}") from None
-    if not np.isfinite(val):
-        raise ValueError(f"{where}: {key} must be finite")
-    return val
-
-
-def _four(table: dict, key: str, where: str) -> np.ndarray:
-    val = table.get(key, 0.0)
-    arr = np.asarray(val, float)
-    if arr.ndim == 0:
-        arr = np.full(4, float(arr))
-    if arr.shape != (4,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{where}: {key} needs 4 finite values FL, FR, RL, RR, got {val!r}")
-    return arr
-
-
-def maneuver_from_mapping(table: dict, road: dict, base: Path, where: str) -> Maneuver:
-    """Build the :class:`Maneuver` of a case's [maneuver] and [road] tables."""
-    unknown = set(table) - _MANEUVER_KEYS
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) in [maneuver]: {sorted(unknown)}")
-    unknown = set(road) - _ROAD_KEYS
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) in [road]: {sorted(unknown)}")
-    if "v0" in table and "v0_km_h" in table:
-        raise ValueError(f"{where}: give v0 [m/s] or v0_km_h, not both")
-    if "v0_km_h" in table:
-        v0 = _num(table, "v0_km_h", 0.0, where) / 3.6
-    else:
-        v0 = _num(table, "v0", 0.0, where)
-    t_end = _num(table, "t_end", 15.0, where)
-    t_s = _num(table, "steer_start", 1.0, where)
-    ramp = _num(table, "steer_ramp", 0.3, where)
-    if ramp <= 0:
-        raise ValueError(f"{where}: steer_ramp must be > 0")
-    angle = np.radians(_num(table, "steer_deg", 0.0, where))
-    steer = TimeTable([0.0, t_s, t_s + ramp], [0.0, 0.0, angle], "steer")
-    b = _four(table, "brake", where)
-    if np.any(b < 0):
-        raise ValueError(f"{where}: brake torques must be >= 0")
-    b_s = _num(table, "brake_start", 0.0, where)
-    b_r = max(_num(table, "brake_ramp", 0.1, where), 1e-3)
-    brake = TimeTable([0.0, b_s, b_s + b_r], [np.zeros(4), np.zeros(4), b], "brake")
-    drive = TimeTable.constant(_four(table, "drive", where), "drive")
-    tables = {}
-    if "table" in table:
-        p = Path(str(table["table"]))
-        tables = read_maneuver_csv(p if p.is_absolute() else base / p)
-    kwargs = {"steer": steer, "brake": brake, "drive": drive} | tables
-    try:
-        return Maneuver(
-            v0=v0,
-            t_end=t_end,
-            mu=_num(road, "mu", 1.0, where),
-            x0=_num(table, "x0", 0.0, where),
-            y0=_num(table, "y0", 0.0, where),
-            yaw0=np.radians(_num(table, "yaw0_deg", 0.0, where)),
-            name=Path(where).parent.name or "case",
-            **kwargs,
-        )
-    except ValueError as exc:
-        raise ValueError(f"{where}: {exc}") from None
-
-
-def load_case(path) -> Case:
-    """Read a simulation case (see the module docstring for the layout).
-
-    Raises
-    ------
-    ValueError
-        Naming the file and the problem.
+    Parameters
+    ----------
+    spec, road : ManeuverSchema, RoadSchema
+        Validated tables (:mod:`yawkit.contracts.schema`; units and ranges there).
+    table : dict, optional
+        The columns of the ``[maneuver] table`` CSV as read by
+        :func:`yawkit.io.tables.read_maneuver_table`; they override the steer,
+        brake and drive built from the keys.
+    name : str
+        Name of the maneuver.
     """
-    path = Path(path)
-    data = load_toml(path)
-    base = path.parent
-    where = str(path)
-    for name in ("vehicle", "tire", "maneuver"):
-        if not isinstance(data.get(name), dict):
-            raise ValueError(f"{where}: missing section [{name}]")
-    vehicle = load_vehicle(_file(data["vehicle"], "vehicle", base, where))
-    tire = load_tire(_file(data["tire"], "tire", base, where))
-    road = data.get("road", {})
-    if not isinstance(road, dict):
-        raise ValueError(f"{where}: [road] must be a table")
-    man = maneuver_from_mapping(data["maneuver"], road, base, where)
-    dt_out = _num(data["maneuver"], "dt_out", DT_OUT, where)
-    return Case(vehicle, tire, man, dt_out, path)
-
-
-def run_case(path, model: str = "full", progress: bool = False) -> SimResult:
-    """Load a case file and simulate it."""
-    case = load_case(path)
-    return simulate(case.vehicle, case.tire, case.maneuver, model, case.dt_out, progress=progress)
+    steer = ramp_table(spec.steer_start, spec.steer_ramp, np.radians(spec.steer_deg), "steer")
+    brake = ramp_table(spec.brake_start, spec.brake_ramp, spec.brake, "brake")
+    drive = TimeTable.constant(np.asarray(spec.drive, float), "drive")
+    tables = maneuver_tables(table) if table is not None else {}
+    kwargs = {"steer": steer, "brake": brake, "drive": drive} | tables
+    return Maneuver(
+        v0=spec.v0_m_s,
+        t_end=spec.t_end,
+        mu=road.mu,
+        x0=spec.x0,
+        y0=spec.y0,
+        yaw0=np.radians(spec.yaw0_deg),
+        name=name,
+        **kwargs,
+    )
