@@ -32,12 +32,25 @@ def test_closeup_goes_where_the_measured_pitch_steps():
 
 
 def test_live_table_shows_the_critical_speed_and_slip_medians():
-    csf = pd.DataFrame({"wheel": ["FR"], "radius_m": [28.2], "speed_km_h": [58.4]})
+    csf = pd.DataFrame(
+        {
+            "wheel": ["FR", "all"],
+            "radius_m": [28.2, np.nan],
+            "csf_speed_km_h": [58.4, np.nan],
+            "speed_km_h": [55.1, 54.0],
+            "speed_km_h_lo95": [50.0, 51.2],
+            "speed_km_h_hi95": [60.2, 56.9],
+        }
+    )
     slips = {"FR": pd.DataFrame({"alpha_deg": [10.0, 12.0, np.nan], "s_x": [0.1, 0.3, np.nan]})}
     html = live_html(csf, slips, 0.03265)
     assert "T = 32.65 mm" in html
-    row = "<td>FR</td><td>28.2</td><td>58.4</td><td>11.00</td><td>0.200</td><td>2 of 3</td>"
+    row = (
+        "<td>FR</td><td>28.2</td><td>58.4</td><td>55.1 (50.0-60.2)</td>"
+        "<td>11.00</td><td>0.200</td><td>2 of 3</td>"
+    )
     assert row in html
+    assert "all marks: <b>54.0 km/h</b> (95 %: 51.2-56.9)" in html
 
 
 def test_pattern_names():
@@ -120,28 +133,31 @@ def test_live_slips_follow_the_pitch_by_eq_11(board):
     board.pitch_text.value = 34.0
     html = board.live.value
     assert "T = 34.00 mm" in html
-    t = board.case.measurements()["FR"].table
+    from yawkit.widgets import slips_at_pitch
+
+    inv = slips_at_pitch(board.case, 0.034)["FR"]
     k = board.case.imprint_scales["FR"]
-    th, S = np.radians(t.theta_deg.to_numpy()), t.S_m.to_numpy()
-    with np.errstate(invalid="ignore"):
-        alpha = np.degrees(np.arcsin(S * np.sin(th) / (k * 0.034)) - th)
-    ok = np.isfinite(alpha) & (alpha >= 0)
-    expected = float(np.median(alpha[ok]))
+    braking = (inv.branch == "braking").to_numpy() & np.isfinite(inv.alpha_deg.to_numpy())
+    assert braking.sum() > 10
+    th, S = np.radians(inv.theta_deg.to_numpy()), inv.S_m.to_numpy()
+    alpha = np.degrees(np.arcsin(S[braking] * np.sin(th[braking]) / (k * 0.034)) - th[braking])
+    np.testing.assert_allclose(inv.alpha_deg.to_numpy()[braking], alpha, atol=1e-9)
+    # the page shows the median over the inverted stations, to 0.01 deg
     row = next(r for r in html.split("<tr>") if r.startswith("<td>FR</td>"))
-    shown = float(row.split("<td>")[4].split("</td>")[0])
-    assert shown == pytest.approx(expected, abs=0.02)
+    shown = float(row.split("<td>")[5].split("</td>")[0])
+    assert shown == pytest.approx(float(np.nanmedian(inv.alpha_deg)), abs=0.006)
     board.pitch_text.value = 32.65
 
 
 @pytest.mark.slow
 def test_critical_speed_follows_mu_by_eq_1(board):
-    """v = sqrt(mu g r), eq. (1): the shown speed for the fitted radius."""
+    """v = sqrt(mu g r), eq. (1): the shown eq. (1) speed for the fitted radius."""
     board.mu.value = 0.80
     row = next(r for r in board.live.value.split("<tr>") if r.startswith("<td>FR</td>"))
     radius, speed = (float(row.split("<td>")[i].split("</td>")[0]) for i in (2, 3))
     r = float(board.case.critical_speed().set_index("wheel").radius_m["FR"])
     assert radius == pytest.approx(r, abs=0.05)
-    assert speed == pytest.approx(3.6 * math.sqrt(0.80 * 9.81 * r), abs=0.1)
+    assert speed == pytest.approx(3.6 * math.sqrt(0.80 * 9.81 * r), abs=0.06)
     board.mu.value = 0.95
 
 
@@ -154,3 +170,47 @@ def test_report_records_the_chosen_pattern(board):
     assert "repeating 0.85 / 1.00 / 1.15 (relative to T)" in html
     assert "wrote" in board.report_status.value
     board.pattern.value = "uniform"
+
+
+def test_closeup_window_is_the_photo_at_full_resolution_with_its_georef():
+    from yawkit.io.georef import Georef
+    from yawkit.widgets import closeup_window
+
+    photo = np.random.default_rng(2).integers(0, 255, (400, 600, 3), dtype=np.uint8)
+    georef = Georef(0.004, 0.0, 0.0, -0.004, 1000.0, 2000.0)
+
+    class Case:  # what closeup_window asks of a CaseAnalysis
+        def image(self):
+            return photo
+
+        def georef(self):
+            return georef
+
+    x0, y0 = georef.pixel_to_world([[200.0, 100.0]])[0]
+    crop, g = closeup_window(Case(), (x0, x0 + 0.4, y0 - 0.4, y0), margin_px=0)
+    # 0.4 m at 4 mm/px: pixels 200..300 by 100..200, pixel for pixel
+    np.testing.assert_array_equal(crop, photo[100:201, 200:301])
+    np.testing.assert_allclose(g.pixel_to_world([[0.0, 0.0]]), [[x0, y0]], atol=1e-9)
+    with pytest.raises(ValueError, match="off the photo"):
+        closeup_window(Case(), (0.0, 1.0, 0.0, 1.0))
+
+
+@pytest.mark.slow
+def test_click_tool_saves_through_the_safe_output(board, tmp_path):
+    """The dashboard's writer: into report_dir/centerlines, never into a foreign folder."""
+    from yawkit.io.tables import read_xy_csv
+
+    xy = np.array([[540230.0, 5549866.0], [540231.0, 5549865.5]])
+    path = board.write_centerline("RL", xy)
+    assert path == board.report_dir / "centerlines" / "centerline_RL.csv"
+    np.testing.assert_allclose(read_xy_csv(path), xy, atol=1e-5)
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("the analyst's own file")
+    saved, board.report_dir = board.report_dir, foreign
+    try:
+        with pytest.raises(ValueError, match="not made by yawkit"):
+            board.write_centerline("RL", xy)
+    finally:
+        board.report_dir = saved
+    assert sorted(p.name for p in foreign.iterdir()) == ["notes.txt"]

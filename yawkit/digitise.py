@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from yawkit.io.case_file import WHEELS
+from yawkit.constants import WHEELS
 
 #: colour of each wheel's clicked points
 WHEEL_COLOURS = {"FL": "#00e5ff", "FR": "#ff2a2a", "RL": "#7cff00", "RR": "#ffb000"}
@@ -305,10 +305,23 @@ class DigitiseWidget:
         First view in pixel coordinates (default: the whole photo).
     overview : (ndarray, int), optional
         A decimated copy of the photo and its step (see :func:`read_view`).
+    writer : callable, optional
+        ``writer(wheel, xy) -> Path`` writes a wheel's (N, 2) world points and
+        returns the file (default: :meth:`CentrelineDraft.write` into
+        ``out_dir``); the dashboard passes one that writes through the same
+        safe output as its report. A ValueError it raises is shown, not raised.
     """
 
     def __init__(
-        self, source, georef, out_dir, wheels=WHEELS, max_px: int = 900, start=None, overview=None
+        self,
+        source,
+        georef,
+        out_dir,
+        wheels=WHEELS,
+        max_px: int = 900,
+        start=None,
+        overview=None,
+        writer=None,
     ) -> None:
         import ipywidgets as w
         from ipympl.backend_nbagg import Canvas, FigureManager
@@ -316,6 +329,7 @@ class DigitiseWidget:
 
         self.source = source
         self.overview = overview
+        self.writer = writer
         self.draft = CentrelineDraft(georef, out_dir, wheels)
         self.max_px = int(max_px)
         shape = source.shape
@@ -440,8 +454,15 @@ class DigitiseWidget:
 
     def save(self) -> Path | None:
         """Write the chosen wheel's centreline; the status says where (or why not)."""
+        wheel = self.wheel.value
         try:
-            path = self.draft.write(self.wheel.value)
+            if self.writer is None:
+                path = self.draft.write(wheel)
+            else:
+                xy = self.draft.xy(wheel)
+                if len(xy) < 2:  # the same check as write_centerline_csv, before any folder
+                    raise ValueError(f"a centreline needs at least 2 points, got {len(xy)}")
+                path = self.writer(wheel, xy)
         except ValueError as exc:
             self.status.value = f"not saved: {exc}"
             return None

@@ -122,35 +122,57 @@ def _median(values) -> float:
     return float(np.median(v)) if v.size else float("nan")
 
 
+def _num(row, name: str) -> float:
+    v = getattr(row, name, float("nan")) if row is not None else float("nan")
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
 def live_html(csf, slips: dict, tread_pitch: float) -> str:
     """Critical speed (eq. 1) and slip medians per mark, as a small HTML table.
 
     Parameters
     ----------
     csf : DataFrame
-        ``case.critical_speed()`` (``wheel, radius_m, speed_km_h``, ...).
+        ``case.critical_speed()``: per mark ``wheel, radius_m`` and the speeds
+        ``csf_speed_km_h`` (eq. 1 alone; ``speed_km_h`` when that column is
+        absent) and ``speed_km_h`` with ``speed_km_h_lo95, speed_km_h_hi95``
+        (at the start of the mark); a row ``wheel == "all"`` combines them.
     slips : dict of str -> DataFrame
         :func:`slips_at_pitch`.
     tread_pitch : float
         The T the slips are for [m] (for the heading).
     """
-    speed = {r.wheel: r for r in csf.itertuples()}
+    speed = {str(r.wheel): r for r in csf.itertuples()}
+    eq1 = "csf_speed_km_h" if "csf_speed_km_h" in csf.columns else "speed_km_h"
     rows = []
     for wheel, t in slips.items():
         c = speed.get(wheel)
-        v = getattr(c, "speed_km_h", float("nan")) if c is not None else float("nan")
-        r = getattr(c, "radius_m", float("nan")) if c is not None else float("nan")
+        lo, hi = _num(c, "speed_km_h_lo95"), _num(c, "speed_km_h_hi95")
+        band = f" ({lo:.1f}-{hi:.1f})" if np.isfinite(lo) and np.isfinite(hi) else ""
         n_ok = int(np.isfinite(t.alpha_deg).sum())
         rows.append(
-            f"<tr><td>{wheel}</td><td>{r:.1f}</td><td>{v:.1f}</td>"
+            f"<tr><td>{wheel}</td><td>{_num(c, 'radius_m'):.1f}</td>"
+            f"<td>{_num(c, eq1):.1f}</td><td>{_num(c, 'speed_km_h'):.1f}{band}</td>"
             f"<td>{_median(t.alpha_deg):.2f}</td><td>{_median(t.s_x):.3f}</td>"
             f"<td>{n_ok} of {len(t)}</td></tr>"
         )
+    both = speed.get("all")
+    combined = ""
+    if both is not None and np.isfinite(_num(both, "speed_km_h")):
+        combined = (
+            f"<p>Speed at the start of the marks, all marks: "
+            f"<b>{_num(both, 'speed_km_h'):.1f} km/h</b> (95 %: "
+            f"{_num(both, 'speed_km_h_lo95'):.1f}-{_num(both, 'speed_km_h_hi95'):.1f})</p>"
+        )
     return (
         f"<b>Critical speed (eq. 1) and slips at T = {tread_pitch * 1e3:.2f} mm</b>"
-        "<table><tr><th>mark</th><th>radius [m]</th><th>critical speed [km/h]</th>"
+        "<table><tr><th>mark</th><th>radius [m]</th><th>eq. (1) [km/h]</th>"
+        "<th>at mark start [km/h] (95 %)</th>"
         "<th>median &alpha; [deg]</th><th>median s<sub>x</sub></th><th>stations</th></tr>"
-        f"{''.join(rows)}</table>"
+        f"{''.join(rows)}</table>{combined}"
     )
 
 
@@ -292,6 +314,42 @@ class FigureBlitter:
         if not ok:
             raise ValueError("overlay: cannot encode it as JPEG")
         return buf.tobytes()
+
+
+def closeup_window(case, box, margin_px: int = 4):
+    """The photo at full resolution under a world box, with the Georef of that window.
+
+    Parameters
+    ----------
+    case : CaseAnalysis
+    box : (xmin, xmax, ymin, ymax)
+        World box [m].
+    margin_px : int
+        Extra pixels round the box.
+
+    Returns
+    -------
+    image : ndarray
+        BGR (or grey) pixels of the window, read from the case's raster source
+        when it has one (a GeoTIFF by windows), else cut from the photo in memory.
+    georef : Georef
+        Pixel centre -> world of the window (:meth:`Georef.shifted`).
+    """
+    from yawkit.digitise import case_photo_source, view_window
+
+    source = case_photo_source(case)
+    georef = case.georef()
+    x0, x1, y0, y1 = box
+    px = georef.world_to_pixel([[x0, y0], [x1, y0], [x0, y1], [x1, y1]])
+    lo, hi = px.min(axis=0) - margin_px, px.max(axis=0) + margin_px
+    c0, r0, nc, nr = view_window((lo[0], hi[0]), (lo[1], hi[1]), source.shape)
+    if nc == 0 or nr == 0:
+        raise ValueError(f"close-up box {box!r} is off the photo")
+    if isinstance(source, np.ndarray):
+        crop = source[r0 : r0 + nr, c0 : c0 + nc]
+    else:
+        crop = source.read_window(c0, r0, nc, nr, grey=False)
+    return np.ascontiguousarray(crop), georef.shifted(c0, r0)
 
 
 def photo_jpeg(image, max_px: int = 1200) -> bytes:
@@ -469,7 +527,9 @@ class CaseDashboard:
         if self.digitise_box.children:
             from yawkit.digitise import case_digitiser
 
-            self.digitiser = case_digitiser(self.case, self.report_dir / "centerlines")
+            self.digitiser = case_digitiser(
+                self.case, self.report_dir / "centerlines", writer=self.write_centerline
+            )
             self.digitise_box.children = (*self.digitise_box.children, self.digitiser.box)
         self.status.value += f" (first run {time.perf_counter() - t0:.1f} s)"
 
@@ -489,9 +549,10 @@ class CaseDashboard:
         )  # fmt: skip
         half = 0.5 * CLOSEUP_SIZE
         box = (xy[0] - half, xy[0] + half, xy[1] - half, xy[1] + half)
-        # the close-up at full resolution: the photo under its box only
+        # the close-up at full resolution: only the photo's window under its box is read
+        crop, crop_georef = closeup_window(self.case, box)
         self._closeup_overlay = MarkOverlay(
-            self.case.image(), self.case.georef(), ms, view=box, figsize=(4.6, 4.6),
+            crop, crop_georef, ms, view=box, figsize=(4.6, 4.6),
             title=f"close-up: {wheel} at s = {s:.1f} m", max_display_px=800,
         )  # fmt: skip
         corners = self._overlay.to_pixel(
@@ -567,6 +628,22 @@ class CaseDashboard:
             f"<small>(updated in {time.perf_counter() - t0:.2f} s)</small>"
         )
 
+    def write_centerline(self, wheel: str, xy) -> Path:
+        """Write a digitised centreline to ``report_dir/centerlines/centerline_<wheel>.csv``.
+
+        Through the same safe output as the report (:class:`yawkit.io.output.Outputs`):
+        never over an input of the case, never into a folder yawkit did not make,
+        renamed into place only when written whole.
+        """
+        from yawkit.digitise import write_centerline_csv
+        from yawkit.io.output import Outputs
+
+        name = Path("centerlines") / f"centerline_{wheel}.csv"
+        with Outputs(self.case.file.input_files().values()) as outs:
+            stage = outs.folder(self.report_dir, "report folder")
+            write_centerline_csv(stage / name, xy)
+        return self.report_dir / name
+
     def _report(self, button=None) -> None:
         from yawkit.io.output import Outputs
         from yawkit.report.case_report import write_case_report
@@ -599,6 +676,7 @@ __all__ = [
     "FigureBlitter",
     "apply_settings",
     "closeup_station",
+    "closeup_window",
     "live_html",
     "measured_tread_pitch",
     "numbers_html",

@@ -153,8 +153,9 @@ def test_status_follows_the_sliders(case_page):
     page.keyboard.press(key)
     _wait_text(page, STATUS, r"✓ .*mu = (0\.96|0\.94),", 30.0)
     live1 = page.locator(LIVE).inner_text()
-    v0 = [float(v) for v in re.findall(r"^\w\w\s+[0-9.]+\s+([0-9.]+)", live0, re.M)]
-    v1 = [float(v) for v in re.findall(r"^\w\w\s+[0-9.]+\s+([0-9.]+)", live1, re.M)]
+    # per mark: wheel, radius, the eq. (1) speed
+    v0 = [float(v) for v in re.findall(r"^[FR][LR]\s+[0-9.]+\s+([0-9.]+)", live0, re.M)]
+    v1 = [float(v) for v in re.findall(r"^[FR][LR]\s+[0-9.]+\s+([0-9.]+)", live1, re.M)]
     assert len(v0) == len(v1) == 4
     v0, v1 = np.array(v0), np.array(v1)
     ratio = np.sqrt((0.96 if key == "ArrowRight" else 0.94) / 0.95)
