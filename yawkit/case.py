@@ -377,3 +377,123 @@ class CaseAnalysis:
         self.simulation()
         self.markset()
         self.comparison()
+
+
+# ---------------------------------------------------------------------------
+# The reconstruction (issue 12): evidence from the measured marks, the map
+# function from the caller (serial or dask.distributed, see yawkit.cli)
+# ---------------------------------------------------------------------------
+
+
+def reconstruction_problem(case: CaseAnalysis, spec=None, evidence=None):
+    """The reconstruction problem of a case: its measured marks as evidence.
+
+    Parameters
+    ----------
+    case : CaseAnalysis
+    spec, evidence : ReconstructSpec, EvidenceSpec, optional
+        Default: the case file's ``[reconstruct]`` and ``[evidence]`` tables.
+    """
+    from yawkit.contracts.reconstruct import reconstruct_tables
+    from yawkit.reconstruct import make_problem, mark_evidence
+
+    if spec is None or evidence is None:
+        s, e = reconstruct_tables(case.file.raw, str(case.path))
+        spec, evidence = spec or s, evidence or e
+    measured = case.measurements()
+    marks = []
+    for m in case.file.marks:
+        res = measured[m.wheel]
+        marks.append(
+            mark_evidence(
+                res.table,
+                m.wheel,
+                res.turn,
+                m.tread_pitch_or(case.default_tread_pitch),
+                m.tread_pitch_sd,
+                case.imprint_scales[m.wheel],
+                spec.station_step_m,
+            )
+        )
+    sc = case.sim_case
+    return make_problem(
+        sc.vehicle,
+        sc.tire,
+        marks,
+        spec,
+        evidence,
+        case.file.mu,
+        case.file.mu_sd,
+        case.file.p_percent,
+    )
+
+
+def reconstruct_case(case: CaseAnalysis, map_fn=None, seed: int = 0, progress=None, **kw):
+    """Reconstruct the maneuver of a case (see :func:`yawkit.reconstruct.reconstruct`)."""
+    from yawkit.reconstruct import reconstruct, serial_map
+
+    problem = reconstruction_problem(case)
+    return reconstruct(problem, map_fn or serial_map, seed, progress or (lambda *a: None), **kw)
+
+
+class dask_map:
+    """A map function over a dask.distributed client (results in input order).
+
+    Parameters
+    ----------
+    client : distributed.Client
+    """
+
+    def __init__(self, client):
+        self.client = client
+
+    def __call__(self, fn, items: list) -> list:
+        futures = self.client.map(fn, items, pure=False)
+        return self.client.gather(futures)
+
+
+class evaluation_map:
+    """Context manager giving the reconstruction's map function.
+
+    ``workers`` <= 1 and no ``scheduler``: the serial map. Otherwise a
+    dask.distributed ``LocalCluster`` of ``workers`` single-threaded
+    processes, or the cluster at ``scheduler`` (``tcp://HOST:8786``).
+    Model evaluations are deterministic and every random draw happens in
+    the caller, so the result does not depend on the choice.
+    """
+
+    def __init__(self, workers: int = 1, scheduler: str | None = None):
+        self.workers = int(workers)
+        self.scheduler = scheduler
+        self._client = self._cluster = None
+
+    def __enter__(self):
+        from yawkit.reconstruct import serial_map
+
+        if self.scheduler is None and self.workers <= 1:
+            return serial_map
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise ImportError(
+                "--workers/--scheduler need dask.distributed: pip install 'yawkit[reconstruct]'"
+            ) from None
+        if self.scheduler is not None:
+            self._client = Client(self.scheduler)
+        else:
+            self._cluster = LocalCluster(
+                n_workers=self.workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=40,
+            )
+            self._client = Client(self._cluster)
+        return dask_map(self._client)
+
+    def __exit__(self, *exc):
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        return False

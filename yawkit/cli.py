@@ -707,6 +707,112 @@ def _run_demo(args) -> None:
     _run_report(args)
 
 
+# ---------------------------------------------------------------------------
+# yawkit reconstruct
+# ---------------------------------------------------------------------------
+
+
+def _add_reconstruct(sub) -> None:
+    p = sub.add_parser(
+        "reconstruct",
+        help="fit the maneuver to the marks: the speed at their start with a 95 %% interval",
+        description=(
+            "Fit initial speed and pose, steering and axle torques (with mu and the tread "
+            "pitch as nuisances) to the measured marks and the [evidence] table: CMA-ES "
+            "search on the fast model, least-squares polish, emcee posterior. Writes "
+            "DIR/reconstruction.json, DIR/fitted_case.toml (+ fitted_inputs.csv), "
+            "DIR/residuals.csv and figures (marks.png, profiles.png, posterior.png)."
+        ),
+    )
+    p.add_argument("case", help="case TOML file (optional [reconstruct] and [evidence] tables)")
+    p.add_argument("--out", required=True, help="output folder (created if missing)")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        help="posterior samples kept (walkers x steps after burn-in; default from the case)",
+    )
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=1, help="dask LocalCluster workers (1: serial)")
+    g.add_argument("--scheduler", default=None, help="an existing dask scheduler, tcp://HOST:8786")
+    p.add_argument("--seed", type=int, default=0, help="random seed (results reproducible)")
+    p.set_defaults(func=_run_reconstruct)
+
+
+def _tqdm_progress():
+    from tqdm import tqdm
+
+    bars: dict = {}
+
+    def show(stage: str, done: int, total: int) -> None:
+        bar = bars.get(stage)
+        if bar is None:
+            bar = bars[stage] = tqdm(
+                total=total, desc=stage, unit="run", file=sys.stderr, leave=True
+            )
+        bar.total = total
+        bar.n = min(done, total)
+        bar.refresh()
+        if done >= total:
+            bar.close()
+
+    return show
+
+
+def _run_reconstruct(args) -> None:
+    import math as _m
+    from pathlib import Path
+
+    from yawkit.case import CaseAnalysis, evaluation_map, reconstruction_problem
+    from yawkit.contracts.reconstruct import reconstruct_tables
+
+    if args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    try:
+        case = CaseAnalysis(args.case)
+        spec, evidence = reconstruct_tables(case.file.raw, str(args.case))
+        if args.samples is not None:
+            if args.samples < spec.walkers:
+                raise UsageError(f"--samples must be at least the {spec.walkers} walkers")
+            steps = spec.burn + _m.ceil(args.samples / spec.walkers)
+            spec = spec.model_validate(spec.model_dump() | {"steps": steps})
+        problem = reconstruction_problem(case, spec, evidence)
+        csf = case.critical_speed()
+        csf_speed = float(np.nanmedian(csf["speed_m_s"])) if len(csf) else math.nan
+        from yawkit.reconstruct import reconstruct
+
+        with evaluation_map(args.workers, args.scheduler) as map_fn:
+            rec = reconstruct(problem, map_fn, args.seed, _tqdm_progress())
+        from yawkit.io.reconstruct_figures import write_figures
+        from yawkit.io.reconstruction import result_object, write_reconstruction
+
+        files = write_reconstruction(rec, args.out, case.file.raw, Path(args.case), csf_speed)
+        files |= write_figures(rec, args.out, case.image(), case.georef(), csf_speed)
+    except (ValueError, OSError, ImportError) as exc:
+        raise UsageError(str(exc)) from None
+    obj = result_object(rec, csf_speed)
+    if args.json:
+        print(json.dumps(obj, indent=2))
+        return
+    lo, hi = obj["v0_ci95_m_s"]
+    lines = [
+        f"initial speed     {obj['v0_km_h']:.1f} km/h"
+        f"  (95 % interval {lo * 3.6:.1f}-{hi * 3.6:.1f})",
+        f"critical speed    {csf_speed * 3.6:.1f} km/h (eq. 1, median of the marks)",
+        f"road mu           {obj['mu']:.3f}",
+    ]
+    for w, m in obj["marks"].items():
+        a, b = m["speed_ci95_m_s"]
+        lines.append(
+            f"{w} mark start     {m['speed_m_s'] * 3.6:.1f} km/h ({a * 3.6:.1f}-{b * 3.6:.1f}), "
+            f"{m['verdict']} (p = {m['verdict_probability']:.2f})"
+        )
+    lines.append(f"{obj['n_simulations']} simulations in {obj['wall_s']:.0f} s")
+    lines += [f"{k:18s}{v}" for k, v in files.items()]
+    print("\n".join(lines))
+
+
 COMMANDS = [
     _add_demo,
     _add_report,
@@ -716,6 +822,7 @@ COMMANDS = [
     _add_simulate,
     _add_dashboard,
     _add_measure,
+    _add_reconstruct,
 ]
 
 

@@ -1,13 +1,200 @@
-"""The case file's ``[reconstruct]`` and ``[evidence]`` tables (see yawkit.reconstruct)."""
+"""The case file's ``[reconstruct]`` and ``[evidence]`` tables (see yawkit.reconstruct).
+
+Both tables are optional; every key has a default that works for a typical
+yaw-mark case (a passenger car at 40-110 km/h whose marks begin within about
+a second of the steering input). Ranges are declared here once; unknown keys
+are refused with a "did you mean ..." hint (:class:`~yawkit.contracts.base.StrictModel`).
+
+Example::
+
+    [reconstruct]
+    v0_km_h = [30.0, 150.0]            # prior range of the initial speed
+    steer_knots_s = [0.15, 0.35, 0.7, 1.5]
+    torque_knots_s = [0.0, 1.0, 2.0]
+    walkers = 32
+    steps = 300
+
+    [evidence]
+    rest = { x = 540230.1, y = 5549860.2, heading_deg = 135.0, sd_m = 0.3, heading_sd_deg = 5.0 }
+    pass_points = [ { x = 540215.0, y = 5549871.0, sd_m = 0.5 } ]
+
+Time axis of the reconstructed maneuver: the car runs straight at v0 for
+``lead_s`` seconds, then the steering-wheel angle follows a piecewise-linear
+history through the knots (times after the steering onset); the axle torques
+follow their own knots on the same time axis.
+"""
 
 from __future__ import annotations
 
+import itertools
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
 from yawkit.contracts.base import StrictModel
+
+Pos = Annotated[float, Field(gt=0.0)]
+NonNeg = Annotated[float, Field(ge=0.0)]
+
+
+def _range(lo: float, hi: float, name: str) -> None:
+    if not lo < hi:
+        raise ValueError(f"{name}: the lower bound {lo:g} must be below the upper {hi:g}")
 
 
 class ReconstructSpec(StrictModel):
-    """The unknowns of a reconstruction with their priors (filled in by the reconstruction)."""
+    """The unknowns of a reconstruction with their priors, and the sampler settings.
+
+    Attributes
+    ----------
+    v0_km_h : (float, float)
+        Uniform prior range of the initial speed [km/h].
+    lead_s : float
+        Straight running before the steering onset [s].
+    duration_s : float
+        Simulated time after the steering onset [s] (the run stops at rest).
+    steer_knots_s : list of float
+        Knot times of delta_H(t) after the steering onset [s], rising, > 0;
+        delta_H = 0 at the onset.
+    steer_max_deg : float
+        Uniform prior |delta_H| <= this at every knot [deg].
+    torque_knots_s : list of float
+        Knot times of the axle torques after the steering onset [s], rising, >= 0.
+    brake_max_front_n_m, brake_max_rear_n_m : float
+        Largest brake torque per axle [N m] (split equally between its wheels).
+    drive_max_front_n_m, drive_max_rear_n_m : float
+        Largest drive torque per axle [N m]; 0 for an undriven axle.
+    anchor_along_m : (float, float)
+        Prior range of the CG at the steering onset along the first marks'
+        start tangent, from the mean start point of the marks [m].
+    anchor_across_m : (float, float)
+        The same, across (positive to the left) [m].
+    anchor_yaw_deg : (float, float)
+        Heading at the steering onset against the marks' start tangent [deg].
+    mu_sd : float
+        SD of the road mu when the case gives none (``[road] mu_sd``) [-].
+    path_sd_m : float
+        SD of a measured centreline point across the mark [m].
+    start_sd_m : float
+        SD of the position of a mark's first station along the path [m].
+    student_nu : float
+        Degrees of freedom of the Student-t likelihood (robust to bad stations).
+    discrepancy : bool
+        Inflate each evidence type's SD by the model discrepancy estimated
+        from the best-fit residuals (scale and along-mark correlation).
+    dt_s : float
+        Output step of the fast model during the fit [s].
+    popsize, max_evals, restarts : int
+        CMA-ES population, evaluation budget per start, number of starts.
+    polish : {"full", "fast", "none"}
+        Local least-squares polish of the best fit (model used).
+    walkers, steps, burn : int
+        emcee ensemble size, steps, and steps dropped as burn-in.
+    station_step_m : float
+        Spacing of the stations used in the likelihood (thinned from the
+        measurement) [m].
+    """
+
+    v0_km_h: tuple[Pos, Pos] = (30.0, 160.0)
+    lead_s: Annotated[float, Field(ge=0.2, le=10.0)] = 1.0
+    duration_s: Annotated[float, Field(gt=0.5, le=30.0)] = 3.0
+    steer_knots_s: list[Pos] = Field(default_factory=lambda: [0.15, 0.35, 0.7, 1.5])
+    steer_max_deg: Annotated[float, Field(gt=0.0, le=1080.0)] = 720.0
+    torque_knots_s: list[NonNeg] = Field(default_factory=lambda: [0.0, 1.0, 2.0])
+    brake_max_front_n_m: Annotated[float, Field(ge=0.0, le=50000.0)] = 8000.0
+    brake_max_rear_n_m: Annotated[float, Field(ge=0.0, le=50000.0)] = 4000.0
+    drive_max_front_n_m: Annotated[float, Field(ge=0.0, le=50000.0)] = 3000.0
+    drive_max_rear_n_m: Annotated[float, Field(ge=0.0, le=50000.0)] = 3000.0
+    anchor_along_m: tuple[float, float] = (-15.0, 5.0)
+    anchor_across_m: tuple[float, float] = (-4.0, 4.0)
+    anchor_yaw_deg: tuple[float, float] = (-30.0, 30.0)
+    mu_sd: Annotated[float, Field(gt=0.0, le=0.5)] = 0.05
+    path_sd_m: Pos = 0.05
+    start_sd_m: Pos = 1.0
+    student_nu: Annotated[float, Field(gt=1.0, le=1000.0)] = 4.0
+    discrepancy: bool = True
+    dt_s: Annotated[float, Field(ge=0.001, le=0.05)] = 0.01
+    popsize: Annotated[int, Field(ge=4, le=200)] = 12
+    max_evals: Annotated[int, Field(ge=50, le=200000)] = 1200
+    restarts: Annotated[int, Field(ge=1, le=20)] = 2
+    polish: Literal["full", "fast", "none"] = "fast"
+    walkers: Annotated[int, Field(ge=8, le=1000)] = 32
+    steps: Annotated[int, Field(ge=10, le=100000)] = 60
+    burn: Annotated[int, Field(ge=0, le=100000)] = 25
+    station_step_m: Annotated[float, Field(gt=0.0, le=5.0)] = 0.5
+
+    @model_validator(mode="after")
+    def _check(self) -> ReconstructSpec:
+        _range(*self.v0_km_h, "v0_km_h")
+        _range(*self.anchor_along_m, "anchor_along_m")
+        _range(*self.anchor_across_m, "anchor_across_m")
+        _range(*self.anchor_yaw_deg, "anchor_yaw_deg")
+        for name in ("steer_knots_s", "torque_knots_s"):
+            k = getattr(self, name)
+            if not k:
+                raise ValueError(f"{name}: give at least one knot time")
+            if any(b <= a for a, b in itertools.pairwise(k)):
+                raise ValueError(f"{name}: knot times must rise strictly, got {k}")
+            if k[-1] > self.duration_s:
+                raise ValueError(f"{name}: the last knot {k[-1]:g} s is after duration_s")
+        if self.burn >= self.steps:
+            raise ValueError(f"burn: {self.burn} must be fewer than steps ({self.steps})")
+        if self.walkers % 2:
+            raise ValueError(f"walkers: emcee needs an even number, got {self.walkers}")
+        return self
+
+
+class RestEvidence(StrictModel):
+    """Where the vehicle came to rest: CG position [m] and heading, with SDs."""
+
+    x: float
+    y: float
+    sd_m: Pos = 0.5
+    heading_deg: float | None = None
+    heading_sd_deg: Pos = 5.0
+
+
+class PassPoint(StrictModel):
+    """A point the CG must pass (e.g. the point of impact) [m], with its SD."""
+
+    x: float
+    y: float
+    sd_m: Pos = 0.5
 
 
 class EvidenceSpec(StrictModel):
-    """Evidence beyond the marks: rest position, points passed (filled in by the reconstruction)."""
+    """Evidence beyond the marks: the rest position and points passed, with SDs."""
+
+    rest: RestEvidence | None = None
+    pass_points: list[PassPoint] = Field(default_factory=list)
+
+
+def reconstruct_tables(raw: dict, source: str) -> tuple[ReconstructSpec, EvidenceSpec]:
+    """Validate the optional ``[reconstruct]`` and ``[evidence]`` tables of a case.
+
+    Parameters
+    ----------
+    raw : dict
+        The parsed case file.
+    source : str
+        The case file, named first in an error.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the key and the problem.
+    """
+    from pydantic import ValidationError
+
+    from yawkit.contracts.base import schema_error
+
+    out = []
+    for key, model in (("reconstruct", ReconstructSpec), ("evidence", EvidenceSpec)):
+        table = raw.get(key, {})
+        if not isinstance(table, dict):
+            raise ValueError(f"{source}: [{key}]: must be a table")
+        try:
+            out.append(model.model_validate(table))
+        except ValidationError as exc:
+            raise schema_error(exc, f"{source}: [{key}]", model) from None
+    return out[0], out[1]

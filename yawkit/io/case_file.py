@@ -42,7 +42,19 @@ from pathlib import Path
 from yawkit.io.tomlio import load_toml
 
 WHEELS = ("FL", "FR", "RL", "RR")
-_TOP = {"case", "photo", "marks", "vehicle", "tire", "maneuver", "road", "deposition", "analysis"}
+_TOP = {
+    "case",
+    "photo",
+    "marks",
+    "vehicle",
+    "tire",
+    "maneuver",
+    "road",
+    "deposition",
+    "analysis",
+    "reconstruct",  # validated by yawkit.contracts.reconstruct
+    "evidence",
+}
 
 
 @dataclass(frozen=True)

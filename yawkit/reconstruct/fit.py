@@ -1,0 +1,392 @@
+"""Search, polish and posterior of a reconstruction; the summaries the analyst reads.
+
+1. :func:`global_search` - CMA-ES (``cma``) on the fast model in the unit
+   cube of the parameter box, from several random starts drawn from the
+   seed (never from the analyst's maneuver), minimising the negative log
+   posterior, in two stages (path and steering first, then everything).
+   Each generation is evaluated through ``map_fn``.
+2. :func:`polish` - scipy's ``least_squares`` (trust-region reflective,
+   inside the bounds) on the robust residuals, on the fast or full model.
+3. :func:`discrepancy_scales` (in :mod:`yawkit.reconstruct.likelihood`) at
+   the polished fit, then :func:`sample_posterior` - an ``emcee`` ensemble
+   started in a ball sized by the Gauss-Newton covariance, with mu and the
+   tread-pitch scale as nuisance parameters, and per sample the derived
+   quantities (CG speed at each mark's start, median s_x along each mark).
+4. :func:`summarise` - medians and 95 % intervals, and a braking /
+   free-rolling / driving verdict per wheel with its posterior probability.
+
+``map_fn(fn, items) -> list`` is handed in by the orchestrator: the builtin
+serial map, or a dask.distributed client's (see :mod:`yawkit.reconstruct.run`).
+Every random draw comes from the seed, and ``map_fn`` only evaluates the
+deterministic model, so a result does not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from yawkit.reconstruct.forward import Prediction, Problem, predict
+from yawkit.reconstruct.likelihood import log_likelihood, robust_residual_vector
+
+MapFn = Callable[[Callable, list], list]
+Progress = Callable[[str, int, int], None]
+
+#: |median s_x| below this reads as free rolling [-]
+S_X_FREE = 0.03
+VERDICTS = ("braking", "free rolling", "driving")
+
+
+def serial_map(fn: Callable, items: list) -> list:
+    """The default map: evaluate in this process, in order."""
+    return [fn(i) for i in items]
+
+
+def _quiet(_msg: str, _done: int, _total: int) -> None:
+    pass
+
+
+def require(name: str):
+    """Import an optional dependency of the reconstruction, or say how to install it."""
+    import importlib
+
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        raise ImportError(
+            f"yawkit reconstruct needs the package {name!r}: pip install 'yawkit[reconstruct]'"
+        ) from None
+
+
+# ---------------------------------------------------------------------------
+# Objective functions (module level: picklable for the workers)
+# ---------------------------------------------------------------------------
+
+
+def log_posterior(problem: Problem, x, model: str = "fast") -> float:
+    """Log prior + log likelihood of a parameter vector."""
+    lp = problem.space.log_prior(x)
+    if not math.isfinite(lp):
+        return -math.inf
+    return lp + log_likelihood(problem, predict(problem, x, model))
+
+
+def neg_log_posterior_unit(problem: Problem, u) -> float:
+    """The search objective in the unit cube (a large finite value for failures)."""
+    lp = log_posterior(problem, problem.space.from_unit(np.clip(u, 0.0, 1.0)))
+    return -lp if math.isfinite(lp) else 1e12
+
+
+def derived(problem: Problem, pred: Prediction) -> np.ndarray:
+    """Per mark: CG speed at its first station [m/s], median s_x along it, start time [s]."""
+    n = len(problem.marks)
+    out = np.full(3 * n, np.nan)
+    if not pred.ok:
+        return out
+    t_b = pred.body.t.to_numpy(float)
+    v_b = pred.body.speed.to_numpy(float)
+    for i, mark in enumerate(problem.marks):
+        p = pred.marks[mark.wheel]
+        out[i] = np.interp(p["t_start"], t_b, v_b)
+        out[n + i] = float(np.nanmedian(p["sx"])) if np.any(np.isfinite(p["sx"])) else np.nan
+        out[2 * n + i] = p["t_start"]
+    return out
+
+
+def log_posterior_blob(problem: Problem, x) -> tuple[float, np.ndarray]:
+    """Log posterior and the derived quantities (emcee blobs)."""
+    lp = problem.space.log_prior(x)
+    if not math.isfinite(lp):
+        return -math.inf, np.full(3 * len(problem.marks), np.nan)
+    pred = predict(problem, x)
+    ll = log_likelihood(problem, pred)
+    return (lp + ll if math.isfinite(ll) else -math.inf), derived(problem, pred)
+
+
+def _robust_with_prior(problem: Problem, model: str, u) -> np.ndarray:
+    sp = problem.space
+    x = sp.from_unit(np.clip(u, 0.0, 1.0))
+    pred = predict(problem, x, model)
+    g = np.isfinite(sp.prior_sd)
+    prior = (x[g] - sp.prior_mean[g]) / sp.prior_sd[g]
+    if not pred.ok:
+        return np.concatenate([np.full(_n_residuals(problem), 30.0), prior])
+    r = robust_residual_vector(problem, pred)
+    return np.concatenate([r, prior])
+
+
+def _n_residuals(problem: Problem) -> int:
+    n = 3 * sum(m.n for m in problem.marks) + len(problem.marks)
+    ev = problem.evidence
+    if ev.rest is not None:
+        n += 2 + (ev.rest.heading_deg is not None)
+    return n + len(ev.pass_points)
+
+
+# ---------------------------------------------------------------------------
+# Steps
+# ---------------------------------------------------------------------------
+
+
+@dataclass
+class SearchResult:
+    """Best vector of the global search, its objective and how it ended."""
+
+    x: np.ndarray
+    f: float
+    n_evals: int
+    starts: list  # per start: (f_best, n_evals, stop reason)
+
+
+def _cma(problem, free, u_base, u0, sigma, max_evals, seed, map_fn, progress, done, total):
+    """One CMA-ES run over the coordinates ``free`` of the unit cube, the rest at ``u_base``."""
+    cma = require("cma")
+    spec = problem.space.spec
+    fn = functools.partial(neg_log_posterior_unit, problem)
+    opts = {
+        "bounds": [0.0, 1.0],
+        "popsize": spec.popsize,
+        "seed": int(seed),
+        "maxfevals": max_evals,
+        "verbose": -9,
+        "tolfun": 1e-2,
+        "tolx": 1e-4,
+    }
+    es = cma.CMAEvolutionStrategy(u0[free], sigma, opts)
+    n = 0
+    while not es.stop():
+        cands = es.ask()
+        full = []
+        for c in cands:
+            u = u_base.copy()
+            u[free] = c
+            full.append(u)
+        es.tell(cands, map_fn(fn, full))
+        n += len(cands)
+        progress("search", done + n, total)
+    u = u_base.copy()
+    u[free] = es.result.xbest
+    return u, float(es.result.fbest), n, ", ".join(es.stop())
+
+
+def global_search(
+    problem: Problem,
+    map_fn: MapFn = serial_map,
+    seed: int = 0,
+    progress: Progress = _quiet,
+) -> SearchResult:
+    """CMA-ES in two stages (see the module docstring).
+
+    Stage 1, from ``spec.restarts`` random starts drawn from the seed: the
+    speed, pose and steering with the car coasting (torques 0) and the
+    nuisances at their prior means; the path and theta of the marks fix
+    these first. Stage 2, from the best of stage 1: every parameter, the
+    torques starting at 0. A random maneuver with large torques costs an
+    order of magnitude more to simulate (locked and spinning wheels are
+    stiff), so staging keeps the search cheap as well as robust.
+    """
+    sp = problem.space
+    spec = sp.spec
+    rng = np.random.default_rng(seed)
+    names = sp.names
+    tq = np.array([n.startswith("tq_") for n in names])
+    nuis = np.isfinite(sp.prior_sd)
+    base = sp.to_unit(np.where(nuis, sp.prior_mean, 0.0))
+    free1 = np.flatnonzero(~tq & ~nuis)
+    n1 = max(spec.max_evals // (2 * spec.restarts), 4 * spec.popsize)
+    n2 = max(spec.max_evals - n1 * spec.restarts, 4 * spec.popsize)
+    total = n1 * spec.restarts + n2
+    best_u, best_f, done, starts = None, math.inf, 0, []
+    for _ in range(spec.restarts):
+        u0 = base.copy()
+        u0[free1] = rng.uniform(0.2, 0.8, len(free1))
+        seed_k = int(rng.integers(1, 2**31 - 1))
+        u, f, n, why = _cma(
+            problem, free1, base, u0, 0.3, n1, seed_k, map_fn, progress, done, total
+        )
+        done += n
+        starts.append((f, n, f"stage 1: {why}"))
+        if f < best_f:
+            best_u, best_f = u, f
+    seed_k = int(rng.integers(1, 2**31 - 1))
+    free2 = np.arange(sp.dim)
+    u, f, n, why = _cma(
+        problem, free2, best_u, best_u, 0.08, n2, seed_k, map_fn, progress, done, total
+    )
+    done += n
+    starts.append((f, n, f"stage 2: {why}"))
+    if f < best_f:
+        best_u, best_f = u, f
+    progress("search", total, total)
+    return SearchResult(sp.from_unit(best_u), best_f, done, starts)
+
+
+@dataclass
+class PolishResult:
+    x: np.ndarray
+    f: float
+    cov: np.ndarray | None  # Gauss-Newton covariance in parameter units
+    n_evals: int
+    model: str
+
+
+def polish(problem: Problem, x0, model: str = "fast") -> PolishResult:
+    """Local least-squares polish on the robust residuals (scipy, bounded TRF)."""
+    from scipy.optimize import least_squares
+
+    sp = problem.space
+    fn = functools.partial(_robust_with_prior, problem, model)
+    u0 = np.clip(sp.to_unit(x0), 1e-6, 1 - 1e-6)
+    res = least_squares(
+        fn, u0, bounds=(0.0, 1.0), diff_step=2e-3, x_scale="jac", max_nfev=12, method="trf"
+    )
+    x = sp.from_unit(res.x)
+    cov = None
+    try:
+        J = res.jac
+        cu = np.linalg.pinv(J.T @ J, rcond=1e-10)
+        span = sp.upper - sp.lower
+        cov = cu * np.outer(span, span)
+    except np.linalg.LinAlgError:
+        pass
+    return PolishResult(x, float(0.5 * np.sum(res.fun**2)), cov, int(res.nfev), model)
+
+
+class _MapPool:
+    """emcee's pool interface over a map function."""
+
+    def __init__(self, map_fn: MapFn):
+        self.map_fn = map_fn
+
+    def map(self, fn, items):
+        return self.map_fn(fn, list(items))
+
+
+@dataclass
+class Posterior:
+    """emcee samples after burn-in: parameters (n, dim), derived (n, 3 n_marks), log posterior."""
+
+    samples: np.ndarray
+    derived: np.ndarray
+    log_prob: np.ndarray
+    acceptance: float
+    n_evals: int
+
+
+def initial_ball(problem: Problem, x_best, cov, n: int, rng) -> np.ndarray:
+    """Walkers around the best fit: 0.5 x the Gauss-Newton SD, inside the bounds."""
+    sp = problem.space
+    span = sp.upper - sp.lower
+    sd = np.full(sp.dim, 1e-3) * span
+    if cov is not None and np.all(np.isfinite(np.diag(cov))):
+        sd = np.clip(0.5 * np.sqrt(np.maximum(np.diag(cov), 0.0)), 1e-4 * span, 0.05 * span)
+    g = np.isfinite(sp.prior_sd)
+    sd[g] = np.minimum(sd[g], 0.5 * sp.prior_sd[g])
+    p = x_best + rng.standard_normal((n, sp.dim)) * sd
+    return np.clip(p, sp.lower + 1e-9 * span, sp.upper - 1e-9 * span)
+
+
+def sample_posterior(
+    problem: Problem,
+    x_best,
+    cov=None,
+    map_fn: MapFn = serial_map,
+    seed: int = 0,
+    progress: Progress = _quiet,
+) -> Posterior:
+    """Ensemble MCMC (emcee) of the posterior; mu and the pitch scale are nuisances."""
+    emcee = require("emcee")
+    spec = problem.space.spec
+    rng = np.random.default_rng(seed + 1)
+    p0 = initial_ball(problem, np.asarray(x_best, float), cov, spec.walkers, rng)
+    sampler = emcee.EnsembleSampler(
+        spec.walkers,
+        problem.space.dim,
+        functools.partial(log_posterior_blob, problem),
+        pool=_MapPool(map_fn),
+        moves=[(emcee.moves.DEMove(), 0.8), (emcee.moves.DESnookerMove(), 0.2)],
+    )
+    sampler.random_state = np.random.RandomState(seed + 2).get_state()
+    for i, _ in enumerate(sampler.sample(p0, iterations=spec.steps), 1):
+        progress("posterior", i * spec.walkers, spec.steps * spec.walkers)
+    burn = spec.burn
+    chain = sampler.get_chain(discard=burn, flat=True)
+    blobs = sampler.get_blobs(discard=burn, flat=True)
+    lp = sampler.get_log_prob(discard=burn, flat=True)
+    ok = np.isfinite(lp)
+    return Posterior(
+        chain[ok],
+        np.asarray(blobs, float)[ok],
+        lp[ok],
+        float(np.mean(sampler.acceptance_fraction)),
+        spec.walkers * spec.steps,
+    )
+
+
+# ---------------------------------------------------------------------------
+# Summaries
+# ---------------------------------------------------------------------------
+
+
+def interval(values, level: float = 0.95) -> tuple[float, float]:
+    """Central posterior interval [lo, hi] of samples."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if len(v) == 0:
+        return (math.nan, math.nan)
+    a = 50.0 * (1.0 - level)
+    lo, hi = np.percentile(v, [a, 100.0 - a])
+    return (float(lo), float(hi))
+
+
+def verdict(s_x) -> np.ndarray:
+    """Braking (s_x > 0.03), driving (< -0.03) or free rolling, per sample."""
+    s = np.asarray(s_x, float)
+    return np.where(s > S_X_FREE, "braking", np.where(s < -S_X_FREE, "driving", "free rolling"))
+
+
+def summarise(problem: Problem, post: Posterior) -> dict:
+    """The reconstruction's headline numbers from the posterior samples.
+
+    Returns
+    -------
+    dict
+        ``v0_m_s, v0_ci95_m_s, v0_km_h, mu, mu_ci95`` and ``marks`` per wheel
+        ``{t_start_s, speed_m_s, speed_ci95_m_s, s_x_median, verdict,
+        verdict_probability}``.
+    """
+    sp = problem.space
+    n = len(problem.marks)
+    v0 = post.samples[:, sp.index("v0")]
+    mu = post.samples[:, sp.index("mu")]
+    out = {
+        "v0_m_s": float(np.median(v0)),
+        "v0_ci95_m_s": list(interval(v0)),
+        "v0_km_h": float(np.median(v0) * 3.6),
+        "mu": float(np.median(mu)),
+        "mu_ci95": list(interval(mu)),
+        "marks": {},
+    }
+    for i, mark in enumerate(problem.marks):
+        speed = post.derived[:, i]
+        sx = post.derived[:, n + i]
+        verd = verdict(sx[np.isfinite(sx)])
+        if len(verd):
+            names, counts = np.unique(verd, return_counts=True)
+            best = int(np.argmax(counts))
+            v_name, v_prob = str(names[best]), float(counts[best] / len(verd))
+        else:
+            v_name, v_prob = "unknown", math.nan
+        out["marks"][mark.wheel] = {
+            "t_start_s": float(np.nanmedian(post.derived[:, 2 * n + i])),
+            "speed_m_s": float(np.nanmedian(speed)),
+            "speed_ci95_m_s": list(interval(speed)),
+            "s_x_median": float(np.nanmedian(sx)) if np.any(np.isfinite(sx)) else math.nan,
+            "verdict": v_name,
+            "verdict_probability": v_prob,
+        }
+    return out

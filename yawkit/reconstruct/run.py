@@ -1,0 +1,233 @@
+"""A whole reconstruction: evidence from measured marks, search, polish, posterior, summary.
+
+:func:`mark_evidence` turns a measured station table (``yawkit measure``)
+into the thinned :class:`~yawkit.reconstruct.forward.MarkEvidence` the
+likelihood uses; :func:`make_problem` anchors the parameter space at the
+marks; :func:`reconstruct` runs the steps of :mod:`yawkit.reconstruct.fit`
+and fails in one line (:class:`ReconstructionError`) when no mark was
+measured, the evidence contradicts itself or the search did not converge.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
+from yawkit.reconstruct.fit import (
+    MapFn,
+    Posterior,
+    Progress,
+    _quiet,
+    global_search,
+    polish,
+    sample_posterior,
+    serial_map,
+    summarise,
+)
+from yawkit.reconstruct.forward import MarkEvidence, Prediction, Problem, predict
+from yawkit.reconstruct.likelihood import discrepancy_scales
+from yawkit.reconstruct.params import Anchor, parameter_space
+
+#: a best fit whose median path offset exceeds this did not find the marks [m]
+PATH_MISS_M = 1.0
+#: a discrepancy factor above this means the evidence cannot be fitted together
+K_CONTRADICTION = 30.0
+
+
+class ReconstructionError(ValueError):
+    """A reconstruction that cannot give an answer; the message is one line."""
+
+
+def mark_evidence(
+    table: pd.DataFrame,
+    wheel: str,
+    turn: str,
+    tread_pitch: float,
+    tread_pitch_sd: float = 0.0,
+    imprint_scale: float = 1.0,
+    step: float = 0.5,
+) -> MarkEvidence:
+    """The evidence of one measured mark, thinned to about ``step`` metres.
+
+    Parameters
+    ----------
+    table : DataFrame
+        ``s_m, x_m, y_m, theta_deg, S_m, theta_sd_deg, S_sd_m, reason``
+        (the table of :func:`yawkit.imaging.measure.measure`).
+    wheel, turn : str
+    tread_pitch, tread_pitch_sd : float
+        T and its SD [m].
+    imprint_scale : float
+        Imprint pitch over T.
+    step : float
+        Station spacing kept [m].
+    """
+    need = ("s_m", "x_m", "y_m", "theta_deg", "S_m", "theta_sd_deg", "S_sd_m")
+    missing = [c for c in need if c not in table.columns]
+    if missing:
+        raise ValueError(f"{wheel} mark table: missing columns {missing}")
+    s = table["s_m"].to_numpy(float)
+    if len(s) < 2:
+        raise ReconstructionError(f"{wheel} mark: fewer than 2 stations")
+    ds = float(np.median(np.diff(s)))
+    every = max(1, round(step / ds)) if ds > 0 else 1
+    t = table.iloc[::every]
+    measured = np.ones(len(t), bool)
+    if "reason" in t.columns:
+        measured = (t["reason"].fillna("") == "").to_numpy()
+    theta = np.where(measured, np.radians(t["theta_deg"].to_numpy(float)), np.nan)
+    S = np.where(measured, t["S_m"].to_numpy(float), np.nan)
+    return MarkEvidence(
+        wheel=wheel,
+        xy=t[["x_m", "y_m"]].to_numpy(float),
+        theta=theta,
+        theta_sd=np.radians(t["theta_sd_deg"].to_numpy(float)),
+        S=S,
+        S_sd=t["S_sd_m"].to_numpy(float),
+        turn=turn,
+        tread_pitch=float(tread_pitch),
+        tread_pitch_sd=float(tread_pitch_sd),
+        imprint_scale=float(imprint_scale),
+    )
+
+
+def anchor_of(marks) -> Anchor:
+    """Mean first station of the marks and their mean start tangent (first ~2 m)."""
+    starts = np.array([m.xy[0] for m in marks])
+    vec = np.zeros(2)
+    for m in marks:
+        d = np.hypot(*(m.xy - m.xy[0]).T)
+        j = int(np.searchsorted(d, 2.0))
+        j = min(max(j, 1), len(m.xy) - 1)
+        t = m.xy[j] - m.xy[0]
+        vec += t / max(np.hypot(*t), 1e-9)
+    return Anchor(
+        float(starts[:, 0].mean()), float(starts[:, 1].mean()), math.atan2(vec[1], vec[0])
+    )
+
+
+def make_problem(
+    vehicle,
+    tire,
+    marks,
+    spec: ReconstructSpec,
+    evidence: EvidenceSpec,
+    mu: float,
+    mu_sd: float,
+    p_percent: float,
+) -> Problem:
+    """The reconstruction problem of a case, the pose anchored at the marks."""
+    marks = tuple(marks)
+    if not marks or all(
+        not np.any(np.isfinite(m.theta)) and not np.any(np.isfinite(m.S)) for m in marks
+    ):
+        if not marks or evidence.rest is None:
+            raise ReconstructionError(
+                "no mark measured: no station of any mark has a theta or S (and no rest position)"
+            )
+    T = np.array([m.tread_pitch for m in marks])
+    T_sd = np.array([m.tread_pitch_sd for m in marks])
+    pitch_sd_rel = float(np.max(T_sd / T))
+    space = parameter_space(spec, anchor_of(marks), mu, mu_sd, pitch_sd_rel)
+    return Problem(vehicle, tire, marks, evidence, space, p_percent)
+
+
+@dataclass
+class Reconstruction:
+    """The result: summaries, the best fit and its prediction, the posterior."""
+
+    summary: dict
+    problem: Problem
+    x_best: np.ndarray
+    best: Prediction
+    posterior: Posterior | None
+    scales: dict
+    search: object
+    polished: object
+    n_simulations: int
+    wall_s: float
+
+    @property
+    def maneuver(self):
+        """The best-fit maneuver."""
+        return self.best.maneuver
+
+
+def _median_abs_offset(pred: Prediction) -> float:
+    off = np.concatenate([np.abs(p["offset"]) for p in pred.marks.values()])
+    return float(np.median(off))
+
+
+def best_fit(problem: Problem, map_fn: MapFn = serial_map, seed: int = 0, progress=_quiet):
+    """Global search then polish; returns (search, polished, prediction)."""
+    search = global_search(problem, map_fn, seed, progress)
+    model = problem.space.spec.polish
+    pol = None
+    x = search.x
+    if model != "none":
+        progress("polish", 0, 1)
+        pol = polish(problem, search.x, model)
+        x = pol.x
+        progress("polish", 1, 1)
+    pred = predict(problem, x)
+    return search, pol, x, pred
+
+
+def reconstruct(
+    problem: Problem,
+    map_fn: MapFn = serial_map,
+    seed: int = 0,
+    progress: Progress = _quiet,
+    sample: bool = True,
+) -> Reconstruction:
+    """Search, polish, estimate the model discrepancy, sample the posterior, summarise.
+
+    Raises
+    ------
+    ReconstructionError
+        One line: the search did not converge (its best and why), or the
+        evidence contradicts itself.
+    """
+    t0 = time.perf_counter()
+    search, pol, x, pred = best_fit(problem, map_fn, seed, progress)
+    n_sim = search.n_evals + (pol.n_evals if pol else 0) + 1
+    if not pred.ok:
+        raise ReconstructionError(
+            f"the search did not converge: its best run fails ({pred.reason})"
+        )
+    off = _median_abs_offset(pred)
+    if off > PATH_MISS_M:
+        why = "; ".join(
+            f"start {i + 1}: f={f:.4g} after {n} runs ({r})"
+            for i, (f, n, r) in enumerate(search.starts)
+        )
+        raise ReconstructionError(
+            f"the search did not converge: its best simulated marks lie {off:.2f} m (median) "
+            f"from the measured ones, v0 = {x[0] * 3.6:.1f} km/h; {why}; widen [reconstruct] "
+            "ranges or raise max_evals/restarts"
+        )
+    scales = discrepancy_scales(problem, pred) if problem.space.spec.discrepancy else {}
+    worst = max(scales.values(), default=1.0)
+    if worst > K_CONTRADICTION:
+        kind = max(scales, key=scales.get)
+        raise ReconstructionError(
+            f"the evidence contradicts itself: the best fit misses the measured {kind} by "
+            f"{worst:.0f} times its SD (v0 = {x[0] * 3.6:.1f} km/h); check the marks' wheels, "
+            "turn and tread pitch, and the [evidence] table"
+        )
+    prob = problem.with_scales(scales)
+    post = None
+    if sample:
+        post = sample_posterior(prob, x, pol.cov if pol else None, map_fn, seed, progress)
+        n_sim += post.n_evals
+        summary = summarise(prob, post)
+    else:
+        summary = {}
+    return Reconstruction(
+        summary, prob, x, pred, post, scales, search, pol, n_sim, time.perf_counter() - t0
+    )
