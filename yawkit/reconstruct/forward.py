@@ -29,6 +29,8 @@ from yawkit.reconstruct.params import ParameterSpace, maneuver_from_vector
 
 #: longitudinal slip above which a wheel counts as locked and prints a skid mark
 S_X_LOCKED = 0.95
+#: integrator steps allowed per output interval of a candidate run
+MAX_STEPS = 400
 
 
 def print_kinematics(alpha, s_x, T_imprint):
@@ -183,15 +185,37 @@ def _t_end(problem: Problem) -> float | None:
 
 
 def simulate_vector(problem: Problem, x, model: str = "fast", dt_out: float | None = None):
-    """Simulate the maneuver of a parameter vector; returns (maneuver, SimResult)."""
-    from yawkit.vehicle import simulate
+    """Simulate the maneuver of a parameter vector; returns (maneuver, SimResult).
+
+    As :func:`yawkit.vehicle.simulate`, with a cap of :data:`MAX_STEPS`
+    integrator steps per output interval: a candidate of the search that
+    makes the model that stiff (a wheel chattering at lock) fails fast
+    instead of stalling the search.
+    """
+    from yawkit.vehicle._integrate import integrate
+    from yawkit.vehicle.result import SimResult
+    from yawkit.vehicle.simulate import make_model, model_tables
 
     man = maneuver_from_vector(problem.space, x)
     t_end = _t_end(problem)
     if t_end is not None:
         man = man.replace(t_end=t_end)
     dt = problem.space.spec.dt_s if dt_out is None else dt_out
-    return man, simulate(problem.vehicle, problem.tire, man, model=model, dt_out=dt)
+    mdl = make_model(problem.vehicle, problem.tire, man, model)
+    t, Y, stats = integrate(
+        mdl.f_batch,
+        mdl.initial_state(),
+        man.t_end,
+        dt,
+        mdl.at_rest,
+        atol=mdl.tolerances(),
+        max_steps=MAX_STEPS,
+        tcrit=man.knots(),
+        f_single=getattr(mdl, "rhs1", None),
+        label=f"reconstruct ({model})",
+    )
+    body, wheels = model_tables(mdl, t, Y, mdl.tires.r0, man.mu)
+    return man, SimResult(body, wheels, model, stats, {"maneuver": man.name})
 
 
 def _wheel_arrays(wheels, wheel: str, t_min: float) -> dict:

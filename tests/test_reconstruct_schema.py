@@ -1,0 +1,138 @@
+"""The [reconstruct] and [evidence] tables, the print kinematics and the parameter mapping."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec, reconstruct_tables
+from yawkit.reconstruct.forward import print_kinematics
+from yawkit.reconstruct.params import Anchor, maneuver_from_vector, parameter_space
+
+
+def test_defaults_are_valid_and_both_tables_optional():
+    spec, ev = reconstruct_tables({}, "case.toml")
+    assert spec == ReconstructSpec()
+    assert ev.rest is None and ev.pass_points == []
+    assert spec.v0_km_h[0] < 40.0 and spec.v0_km_h[1] > 110.0  # covers 40-110 km/h
+
+
+@pytest.mark.parametrize(
+    ("raw", "needle"),
+    [
+        ({"reconstruct": {"walkrs": 10}}, "did you mean 'walkers'"),
+        ({"reconstruct": {"v0_km_h": [90.0, 40.0]}}, "v0_km_h"),
+        ({"reconstruct": {"steer_knots_s": [0.5, 0.2]}}, "rise strictly"),
+        ({"reconstruct": {"walkers": 31}}, "even number"),
+        ({"reconstruct": {"burn": 80, "steps": 60}}, "burn"),
+        ({"reconstruct": {"student_nu": 0.5}}, "student_nu"),
+        ({"reconstruct": {"polish": "slow"}}, "polish"),
+        ({"reconstruct": {"steer_knots_s": [0.5, 9.0]}}, "duration_s"),
+        ({"evidence": {"rest": {"x": 1.0}}}, "rest.y"),
+        ({"evidence": {"rest": {"x": 1.0, "y": 2.0, "sd_m": -1.0}}}, "rest.sd_m"),
+        ({"evidence": {"pass_points": [{"x": 1.0, "y": 2.0, "sd": 0.3}]}}, "did you mean 'sd_m'"),
+        ({"evidence": {"rest_position": {}}}, "unknown key 'rest_position'"),
+        ({"evidence": 3}, "must be a table"),
+    ],
+)
+def test_bad_tables_fail_in_one_line_naming_the_key(raw, needle):
+    with pytest.raises(ValueError) as info:
+        reconstruct_tables(raw, "case.toml")
+    msg = str(info.value)
+    assert msg.startswith("case.toml: [")
+    assert needle in msg
+    assert "\n" not in msg
+
+
+def test_evidence_reads_rest_and_pass_points():
+    ev = EvidenceSpec.model_validate(
+        {
+            "rest": {"x": 10.0, "y": 5.0, "heading_deg": 90.0},
+            "pass_points": [{"x": 1.0, "y": 2.0, "sd_m": 0.2}],
+        }
+    )
+    assert ev.rest.sd_m == 0.5 and ev.rest.heading_sd_deg == 5.0
+    assert ev.pass_points[0].sd_m == 0.2
+
+
+# -- print kinematics: the closed forms of eqs. (9), (11), (12) -------------
+
+
+def test_print_kinematics_free_rolling_and_locked():
+    alpha = np.radians([2.0, 10.0, 40.0])
+    theta, S = print_kinematics(alpha, np.zeros(3), 0.03)
+    # free rolling: theta = 90 deg - alpha, S = T / cos(alpha) (eq. 11 with s_x = 0)
+    np.testing.assert_allclose(theta, np.pi / 2 - alpha, atol=1e-12)
+    np.testing.assert_allclose(S, 0.03 / np.cos(alpha), rtol=1e-12)
+    theta, S = print_kinematics(alpha, np.ones(3), 0.03)
+    assert np.all(theta == 0.0) and np.all(np.isinf(S))
+
+
+def test_print_kinematics_inverts_with_yawkit_slip():
+    from yawkit.slip import slips_from_striations
+
+    alpha = np.radians([5.0, 15.0, 30.0, 12.0])
+    s_x = np.array([0.1, 0.3, 0.05, -0.2])  # braking ..., driving last
+    theta, S = print_kinematics(alpha, s_x, 0.031)
+    # eq. (9) by hand for the first: tan(phi) = tan(alpha)/s_x, theta = phi - alpha
+    phi0 = math.atan(math.tan(alpha[0]) / s_x[0])
+    assert theta[0] == pytest.approx(phi0 - alpha[0], abs=1e-12)
+    brk = slips_from_striations(theta[:3], S[:3], 0.031, "braking")
+    np.testing.assert_allclose(brk.alpha, alpha[:3], atol=1e-9)
+    np.testing.assert_allclose(brk.s_x, s_x[:3], atol=1e-9)
+    drv = slips_from_striations(theta[3:], S[3:], 0.031, "driving")
+    np.testing.assert_allclose(drv.s_x, s_x[3:], atol=1e-9)
+
+
+def test_undefined_slip_is_nan_not_a_guess():
+    theta, S = print_kinematics(np.array([0.0, np.nan]), np.array([0.0, 0.1]), 0.03)
+    assert np.all(np.isnan(theta)) and np.isnan(S[0])
+
+
+# -- the parameter vector ----------------------------------------------------
+
+
+def test_vector_places_the_car_at_the_anchor_at_the_steering_onset():
+    from yawkit.vehicle import builtin_vehicle, simulate
+    from yawkit.tire.params import builtin_tire, builtin_tires
+
+    spec = ReconstructSpec(duration_s=1.0, steer_knots_s=[0.5], torque_knots_s=[0.0])
+    anchor = Anchor(500.0, 200.0, math.radians(30.0))
+    sp = parameter_space(spec, anchor, 0.9, 0.05, 0.01)
+    x = sp.centre()
+    x[sp.index("v0")] = 20.0
+    x[sp.index("along")] = 2.0
+    x[sp.index("across")] = -1.0
+    x[sp.index("yaw")] = 0.0
+    x[sp.index("steer_0")] = 0.0
+    x[sp.index("tq_front_0")] = 0.0
+    x[sp.index("tq_rear_0")] = 0.0
+    man = maneuver_from_vector(sp, x)
+    assert man.v0 == 20.0 and man.t_end == pytest.approx(spec.lead_s + 1.0)
+    run = simulate(builtin_vehicle(), builtin_tire(builtin_tires()[0]), man, "fast", 0.01)
+    b = run.body
+    k = int(np.argmin(np.abs(b.t - spec.lead_s)))
+    # 2 m along the 30 deg direction and 1 m to its right (across = -1)
+    c, s = math.cos(anchor.heading), math.sin(anchor.heading)
+    want = (500.0 + 2.0 * c + 1.0 * s, 200.0 + 2.0 * s - 1.0 * c)
+    dx, dy = b.x[k] - want[0], b.y[k] - want[1]
+    # across the heading exact; along it only rolling resistance and drag slow the
+    # run: 0.5 a t^2 with a < 0.4 m/s^2 (f_R g ~ 0.1 plus aero at 20 m/s) in 1 s
+    assert abs(-s * dx + c * dy) < 0.01
+    assert -0.2 < c * dx + s * dy <= 0.0
+    assert b.yaw[k] == pytest.approx(anchor.heading, abs=1e-3)
+
+
+def test_torque_sign_splits_into_drive_and_brake():
+    spec = ReconstructSpec(torque_knots_s=[0.0, 1.0])
+    sp = parameter_space(spec, Anchor(0, 0, 0), 0.9, 0.05, 0.01)
+    x = sp.centre()
+    x[sp.index("tq_front_0")] = -3000.0  # braking front axle
+    x[sp.index("tq_rear_0")] = 1000.0  # driving rear axle
+    man = maneuver_from_vector(sp, x)
+    t = spec.lead_s
+    np.testing.assert_allclose(man.brake(t), [1500.0, 1500.0, 0.0, 0.0])
+    np.testing.assert_allclose(man.drive(t), [0.0, 0.0, 500.0, 500.0])
+    np.testing.assert_allclose(man.brake(0.0), 0.0)  # nothing while running straight
