@@ -52,7 +52,8 @@ class ReconstructSpec(StrictModel):
     lead_s : float
         Straight running before the steering onset [s].
     duration_s : float
-        Simulated time after the steering onset [s] (the run stops at rest).
+        Simulated time after the steering onset [s] (the run stops at rest);
+        with a rest position as evidence it must reach the rest.
     steer_knots_s : list of float
         Knot times of delta_H(t) after the steering onset [s], rising, > 0;
         delta_H = 0 at the onset.

@@ -36,6 +36,8 @@ from yawkit.reconstruct.likelihood import log_likelihood, robust_residual_vector
 MapFn = Callable[[Callable, list], list]
 Progress = Callable[[str, int, int], None]
 
+#: SD factors of the tempered stage-1 objective of the search
+TEMPER = {"theta": 5.0, "S": 5.0, "path": 5.0, "start": 2.0}
 #: |median s_x| below this reads as free rolling [-]
 S_X_FREE = 0.03
 VERDICTS = ("braking", "free rolling", "driving")
@@ -140,6 +142,7 @@ class SearchResult:
     f: float
     n_evals: int
     starts: list  # per start: (f_best, n_evals, stop reason)
+    scales: dict  # the discrepancy factors stage 2 used
 
 
 def _cma(problem, free, u_base, u0, sigma, max_evals, seed, map_fn, progress, done, total):
@@ -183,16 +186,24 @@ def global_search(
 
     Stage 1, from ``spec.restarts`` random starts drawn from the seed: the
     speed, pose and steering with the car coasting (torques 0) and the
-    nuisances at their prior means; the path and theta of the marks fix
-    these first. Stage 2, from the best of stage 1: every parameter, the
-    torques starting at 0. A random maneuver with large torques costs an
-    order of magnitude more to simulate (locked and spinning wheels are
-    stiff), so staging keeps the search cheap as well as robust.
+    nuisances at their prior means, on a tempered objective (SDs times
+    :data:`TEMPER`); the path and theta of the marks fix these first.
+    Stage 2, from the best of stage 1: every parameter, the torques starting
+    at 0, with the SDs scaled by the model discrepancy seen at the stage-1
+    best (:func:`~yawkit.reconstruct.likelihood.discrepancy_scales`).
+    A random maneuver with large torques costs an order of magnitude more
+    to simulate (locked and spinning wheels are stiff), so staging keeps the search
+    cheap as well as robust.
     """
+    from yawkit.reconstruct.likelihood import discrepancy_scales
+
     sp = problem.space
     spec = sp.spec
     rng = np.random.default_rng(seed)
     names = sp.names
+    # stage 1 on a tempered objective: the measured SDs are far below the model
+    # error, and a Student-t that saturates everywhere gives the search no slope
+    tempered = problem.with_scales(TEMPER)
     tq = np.array([n.startswith("tq_") for n in names])
     nuis = np.isfinite(sp.prior_sd)
     base = sp.to_unit(np.where(nuis, sp.prior_mean, 0.0))
@@ -206,23 +217,28 @@ def global_search(
         u0[free1] = rng.uniform(0.2, 0.8, len(free1))
         seed_k = int(rng.integers(1, 2**31 - 1))
         u, f, n, why = _cma(
-            problem, free1, base, u0, 0.3, n1, seed_k, map_fn, progress, done, total
+            tempered, free1, base, u0, 0.3, n1, seed_k, map_fn, progress, done, total
         )
         done += n
         starts.append((f, n, f"stage 1: {why}"))
         if f < best_f:
             best_u, best_f = u, f
+    # stage 2 weighted by the discrepancy seen at the stage-1 best (iterated reweighting)
+    pred = predict(problem, sp.from_unit(best_u))
+    scales = discrepancy_scales(problem, pred) if pred.ok else dict(TEMPER)
+    stage2 = problem.with_scales(scales)
+    best_f = neg_log_posterior_unit(stage2, best_u)
     seed_k = int(rng.integers(1, 2**31 - 1))
     free2 = np.arange(sp.dim)
     u, f, n, why = _cma(
-        problem, free2, best_u, best_u, 0.08, n2, seed_k, map_fn, progress, done, total
+        stage2, free2, best_u, best_u, 0.08, n2, seed_k, map_fn, progress, done, total
     )
     done += n
     starts.append((f, n, f"stage 2: {why}"))
     if f < best_f:
         best_u, best_f = u, f
     progress("search", total, total)
-    return SearchResult(sp.from_unit(best_u), best_f, done, starts)
+    return SearchResult(sp.from_unit(best_u), best_f, done, starts, scales)
 
 
 @dataclass

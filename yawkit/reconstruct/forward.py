@@ -179,11 +179,6 @@ class Prediction:
     pass_dist: np.ndarray | None = None
 
 
-def _t_end(problem: Problem) -> float | None:
-    # with a rest position as evidence the run must go on until the car stops
-    return 30.0 if problem.evidence.rest is not None else None
-
-
 def simulate_vector(problem: Problem, x, model: str = "fast", dt_out: float | None = None):
     """Simulate the maneuver of a parameter vector; returns (maneuver, SimResult).
 
@@ -197,9 +192,6 @@ def simulate_vector(problem: Problem, x, model: str = "fast", dt_out: float | No
     from yawkit.vehicle.simulate import make_model, model_tables
 
     man = maneuver_from_vector(problem.space, x)
-    t_end = _t_end(problem)
-    if t_end is not None:
-        man = man.replace(t_end=t_end)
     dt = problem.space.spec.dt_s if dt_out is None else dt_out
     mdl = make_model(problem.vehicle, problem.tire, man, model)
     t, Y, stats = integrate(

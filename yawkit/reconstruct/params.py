@@ -12,6 +12,7 @@ The vector x holds, in this order (:func:`parameter_space` names them):
   (0 at the onset, linear between knots, held after the last);
 * ``tq_front_k, tq_rear_k`` - the axle torque at each torque knot [N m]:
   positive drives, negative brakes (split equally between the axle's wheels);
+  zero while the car runs straight, linear from the onset through the knots;
 * ``mu`` - the road friction coefficient (nuisance, normal prior with the
   case's SD);
 * ``pitch_scale`` - the tread pitch T over the measured T (nuisance, normal
@@ -27,6 +28,9 @@ import numpy as np
 
 from yawkit.contracts.reconstruct import ReconstructSpec
 from yawkit.vehicle.maneuver import Maneuver, TimeTable
+
+#: rise time of a torque whose first knot is at the steering onset [s]
+TORQUE_STEP_S = 0.05
 
 
 @dataclass(frozen=True)
@@ -92,6 +96,7 @@ def parameter_space(
     mu: float,
     mu_sd: float,
     pitch_sd_rel: float,
+    turn: str = "left",
 ) -> ParameterSpace:
     """The parameter vector's names, bounds and priors.
 
@@ -104,6 +109,9 @@ def parameter_space(
         Road friction and its SD (``spec.mu_sd`` when the case gives 0).
     pitch_sd_rel : float
         SD of the measured tread pitch over T [-] (at least 0.3 %).
+    turn : {"left", "right"}
+        The way the marks curve: the steering-wheel knots range from a
+        third of ``steer_max_deg`` against it to the full value with it.
     """
     mu_sd = mu_sd if mu_sd > 0 else spec.mu_sd
     pitch_sd_rel = max(pitch_sd_rel, 0.003)
@@ -119,8 +127,10 @@ def parameter_space(
     add("across", *spec.anchor_across_m)
     add("yaw", *np.radians(spec.anchor_yaw_deg))
     smax = math.radians(spec.steer_max_deg)
+    # the marks curve one way: steering that way, a counter-steer up to a third
+    lo_s, hi_s = (-smax / 3, smax) if turn == "left" else (-smax, smax / 3)
     for k in range(len(spec.steer_knots_s)):
-        add(f"steer_{k}", -smax, smax)
+        add(f"steer_{k}", lo_s, hi_s)
     for axle, bmax, dmax in (
         ("front", spec.brake_max_front_n_m, spec.drive_max_front_n_m),
         ("rear", spec.brake_max_rear_n_m, spec.drive_max_rear_n_m),
@@ -171,10 +181,11 @@ def maneuver_from_vector(space: ParameterSpace, x: np.ndarray, name: str = "reco
     rear = np.array([p[f"tq_rear_{k}"] for k in range(len(kt))])
     per_wheel = np.column_stack([front, front, rear, rear]) / 2.0  # (k, 4)
     t_tq = lead + kt
-    if t_tq[0] > 0:
-        # no torque while running straight before the first knot
-        t_tq = np.concatenate([[0.0], t_tq])
-        per_wheel = np.vstack([np.zeros(4), per_wheel])
+    # no torque while running straight: 0 up to the onset (a 50 ms step to a
+    # knot at the onset itself), then linear through the knots
+    t_zero = lead - TORQUE_STEP_S if kt[0] == 0 else lead
+    t_tq = np.concatenate([[0.0, t_zero], t_tq])
+    per_wheel = np.vstack([np.zeros((2, 4)), per_wheel])
     drive = TimeTable(t_tq, np.maximum(per_wheel, 0.0), "drive")
     brake = TimeTable(t_tq, np.maximum(-per_wheel, 0.0), "brake")
     return Maneuver(

@@ -133,7 +133,12 @@ def make_problem(
     T = np.array([m.tread_pitch for m in marks])
     T_sd = np.array([m.tread_pitch_sd for m in marks])
     pitch_sd_rel = float(np.max(T_sd / T))
-    space = parameter_space(spec, anchor_of(marks), mu, mu_sd, pitch_sd_rel)
+    turns = {m.turn for m in marks}
+    if len(turns) > 1:
+        raise ReconstructionError(
+            "the evidence contradicts itself: some marks turn left, others right"
+        )
+    space = parameter_space(spec, anchor_of(marks), mu, mu_sd, pitch_sd_rel, turns.pop())
     return Problem(vehicle, tire, marks, evidence, space, p_percent)
 
 
@@ -171,7 +176,7 @@ def best_fit(problem: Problem, map_fn: MapFn = serial_map, seed: int = 0, progre
     x = search.x
     if model != "none":
         progress("polish", 0, 1)
-        pol = polish(problem, search.x, model)
+        pol = polish(problem.with_scales(search.scales), search.x, model)
         x = pol.x
         progress("polish", 1, 1)
     pred = predict(problem, x)

@@ -141,10 +141,10 @@ def synthesise_marks(
 
         th_sd = np.full(n, math.radians(theta_sd_deg))
         S_sd = S_sd_rel * S
-        theta_m = theta + th_sd * rng.standard_normal(n) + math.radians(smooth(smooth_theta_deg))
+        theta_m = theta + th_sd * rng.standard_normal(n) + np.radians(smooth(smooth_theta_deg))
         S_m = S * (1 + S_sd_rel * rng.standard_normal(n) + smooth(smooth_S_rel))
         bad = rng.random(n) < outliers
-        theta_m[bad] += math.radians(rng.uniform(-25, 25, bad.sum()))
+        theta_m[bad] += np.radians(rng.uniform(-25, 25, bad.sum()))
         S_m[bad] *= rng.uniform(0.6, 1.5, bad.sum())
         # path noise across the mark, along the local normal
         tx, ty = np.gradient(x), np.gradient(y)
@@ -152,7 +152,8 @@ def synthesise_marks(
         nrm[nrm == 0] = 1.0
         dn = smooth(smooth_path_m) + 0.01 * rng.standard_normal(n)
         xy_m = np.column_stack([x - ty / nrm * dn, y + tx / nrm * dn])
-        valid = np.isfinite(theta_m) & np.isfinite(S_m) & (theta_m > 0)
+        # a locked wheel leaves a smooth mark: no striations to read
+        valid = np.isfinite(theta_m) & np.isfinite(S_m) & (theta_m > 0) & (sx < 0.95)
         marks.append(
             MarkEvidence(
                 wheel=wheel,
