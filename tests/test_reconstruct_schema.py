@@ -136,3 +136,48 @@ def test_torque_sign_splits_into_drive_and_brake():
     np.testing.assert_allclose(man.brake(t), [1500.0, 1500.0, 0.0, 0.0])
     np.testing.assert_allclose(man.drive(t), [0.0, 0.0, 500.0, 500.0])
     np.testing.assert_allclose(man.brake(0.0), 0.0)  # nothing while running straight
+
+
+# -- failures in one line ----------------------------------------------------
+
+
+def _mark(wheel="FL", turn="left", theta=np.nan):
+    from yawkit.reconstruct import MarkEvidence
+
+    xy = np.column_stack([np.linspace(0, 5, 6), np.zeros(6)])
+    return MarkEvidence(
+        wheel, xy, np.full(6, theta), np.full(6, 0.01), np.full(6, np.nan),
+        np.full(6, 1e-3), turn, 0.03,
+    )  # fmt: skip
+
+
+def test_no_mark_measured_fails_in_one_line():
+    from yawkit.reconstruct import ReconstructionError, make_problem
+
+    with pytest.raises(ReconstructionError, match=r"^no mark measured"):
+        make_problem(None, None, [_mark()], ReconstructSpec(), EvidenceSpec(), 0.9, 0.05, 80)
+
+
+def test_marks_turning_both_ways_contradict_each_other():
+    from yawkit.reconstruct import ReconstructionError, make_problem
+
+    marks = [_mark("FL", "left", 1.0), _mark("FR", "right", 1.0)]
+    with pytest.raises(ReconstructionError, match="contradicts itself"):
+        make_problem(None, None, marks, ReconstructSpec(), EvidenceSpec(), 0.9, 0.05, 80)
+
+
+def test_cli_refuses_a_bad_reconstruct_table(tmp_path, capsys):
+    from yawkit import samples
+    from yawkit.cli import main
+
+    src = samples.case_file("passat_braking_yaw")
+    text = src.read_text().replace('image = "', f'image = "{src.parent}/')
+    text = text.replace('world = "', f'world = "{src.parent}/')
+    text = text.replace('centerline = "', f'centerline = "{src.parent}/')
+    text = text.replace('file = "', f'file = "{src.parent}/')
+    case = tmp_path / "case.toml"
+    case.write_text(text + "\n[reconstruct]\nwalker = 10\n")
+    assert main(["reconstruct", str(case), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "did you mean 'walkers'" in err and "\n" not in err
+    assert not (tmp_path / "out").exists()
