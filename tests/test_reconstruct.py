@@ -85,6 +85,7 @@ def _synthetic(car, v0, steer, brake_front, turn_sign, seed, p_percent=80.0, **n
     return man, run, [thin(m, 1.0) for m in marks], truth
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("v0_kmh", "steer_deg", "brake", "sign"),
     [(60.0, 300.0, 0.0, 1.0), (85.0, 200.0, 1200.0, -1.0)],
@@ -129,6 +130,7 @@ def _sliding_mu(tire, vehicle, mu):
     return mu_s
 
 
+@pytest.mark.slow
 def test_posterior_of_a_locked_wheel_skid_matches_the_closed_form(car):
     """A straight locked-wheel skid: v = sqrt(2 mu_s g d), its SD from mu's SD.
 
@@ -193,7 +195,6 @@ def test_posterior_of_a_locked_wheel_skid_matches_the_closed_form(car):
         lo, hi = np.percentile(v, [16, 84])
         return (hi - lo) / 2
 
-    print(np.percentile(v_start, [2.5, 16, 50, 84, 97.5]), v_closed, sd_closed, post.acceptance)
     assert np.median(v_start) == pytest.approx(v_closed, rel=0.03)
     assert 0.5 * sd_closed < spread(v_start) < 1.6 * sd_closed
     assert 0.5 * 0.05 < spread(post.samples[:, sp.index("mu")]) < 1.6 * 0.05
