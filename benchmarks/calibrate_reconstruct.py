@@ -28,22 +28,22 @@ import numpy as np
 
 MU, MU_SD = 0.9, 0.05
 P_PERCENT = 80.0
-T = 0.032
 
 
 def _spec_kw(quick: bool) -> dict:
     if quick:
-        return dict(max_evals=600, restarts=1, walkers=24, steps=40, burn=15, station_step_m=1.0)
+        return dict(max_evals=400, restarts=1, walkers=16, steps=30, burn=10, station_step_m=1.0)
     return dict(max_evals=1200, restarts=2, walkers=32, steps=60, burn=25, station_step_m=0.5)
 
 
 def run_case(i: int, seed: int, quick: bool) -> dict:
-    from yawkit.case import imprint_scales
     from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
     from yawkit.reconstruct import ReconstructionError, make_problem, reconstruct
+    from yawkit.reconstruct.forward import tread_of
     from yawkit.reconstruct.synthetic import KINDS, random_truth, synthesise_marks, thin
     from yawkit.tire.params import builtin_tire, builtin_tires
     from yawkit.vehicle import builtin_vehicle, simulate
+    from yawkit.vehicle._tires import road_tires
 
     rng = np.random.default_rng([seed, i])
     vehicle = builtin_vehicle()
@@ -51,6 +51,7 @@ def run_case(i: int, seed: int, quick: bool) -> dict:
     tire = builtin_tire(tires[0])
     mismatch = i % 2 == 1
     t_vehicle, t_tire, t_mu = vehicle, tire, MU
+    T_true = float(np.mean(tire.pitches))
     if mismatch:
         f = 1.0 + float(rng.choice([-0.08, 0.08]))
         t_vehicle = vehicle.replace(
@@ -58,16 +59,19 @@ def run_case(i: int, seed: int, quick: bool) -> dict:
             inertia=tuple(j * f for j in vehicle.inertia),
         )
         t_tire = builtin_tire(tires[1])
+        T_true = float(np.mean(t_tire.pitches))
         t_mu = MU + float(rng.choice([-MU_SD, MU_SD]))
     for _attempt in range(10):
         truth = random_truth(rng, kind=KINDS[(i // 2) % 3])
         man = truth.maneuver.replace(mu=t_mu)
         try:
-            run = simulate(t_vehicle, t_tire, man, "full", dt_out=0.002)
+            tires = road_tires(t_vehicle, t_tire, t_mu)
+            run = simulate(t_vehicle, tires, man, "full", dt_out=0.002)
         except (ValueError, RuntimeError):
             continue
-        scales = imprint_scales(vehicle, tire)
-        marks, tmarks = synthesise_marks(run.wheels, truth.turn, T, scales, P_PERCENT, rng)
+        marks, tmarks = synthesise_marks(
+            run.wheels, truth.turn, T_true, tread_of(t_tire), P_PERCENT, rng
+        )
         if marks:
             break
     else:

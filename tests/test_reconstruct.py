@@ -17,10 +17,12 @@ pytest.importorskip("emcee")
 from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
 from yawkit.reconstruct import make_problem, predict
 from yawkit.reconstruct.fit import log_posterior, polish, sample_posterior
+from yawkit.reconstruct.forward import tread_of
 from yawkit.reconstruct.params import vector_from_truth
 from yawkit.reconstruct.synthetic import synthesise_marks, thin
 from yawkit.tire.params import builtin_tire, builtin_tires
 from yawkit.vehicle import builtin_vehicle, simulate
+from yawkit.vehicle._tires import road_tires
 from yawkit.vehicle.maneuver import Maneuver, TimeTable
 
 G = 9.81
@@ -76,12 +78,10 @@ def _synthetic(car, v0, steer, brake_front, turn_sign, seed, p_percent=80.0, **n
         yaw0=0.7,
     )
     run = simulate(vehicle, tire, man, "fast", dt_out=0.005)
-    from yawkit.case import imprint_scales
-
-    scales = imprint_scales(vehicle, tire)
     rng = np.random.default_rng(seed)
     turn = "left" if turn_sign > 0 else "right"
-    marks, truth = synthesise_marks(run.wheels, turn, 0.032, scales, p_percent, rng, **noise)
+    T = float(np.mean(tire.pitches))
+    marks, truth = synthesise_marks(run.wheels, turn, T, tread_of(tire), p_percent, rng, **noise)
     return man, run, [thin(m, 1.0) for m in marks], truth
 
 
@@ -108,36 +108,17 @@ def test_polish_recovers_known_inputs(car, v0_kmh, steer_deg, brake, sign):
     assert log_posterior(prob, res.x) >= log_posterior(prob, x0)
 
 
-def _sliding_mu(tire, vehicle, mu):
-    """Locked-wheel friction of the whole car from the tire's sliding law (TMeasy, Rill).
-
-    F_S(F_z) = F_z/F_zN (2 F_S1 - F_S2/2 - (F_S1 - F_S2/2) F_z/F_zN), with F_S1 and
-    F_S2 the sliding forces at F_zN and 2 F_zN, scaled by mu/mu0; the loads with
-    the quasi-static longitudinal load transfer of a car braking at a = mu_s g.
-    """
-    m = sum(vehicle.wheel_loads)
-    h, wb = vehicle.cg_height, vehicle.wheelbase
-    static = np.array(vehicle.wheel_loads) * G
-    F1, F2 = tire.Fx_S
-    fzn = tire.Fz_nom
-    mu_s = mu
-    for _ in range(20):  # fixed point in mu_s
-        dF = m * mu_s * G * h / wb / 2  # per wheel, front gains, rear loses
-        fz = static + np.array([dF, dF, -dF, -dF])
-        r = fz / fzn
-        FS = r * (2 * F1 - F2 / 2 - (F1 - F2 / 2) * r) * mu / tire.mu0
-        mu_s = FS.sum() / (m * G)
-    return mu_s
-
-
 @pytest.mark.slow
 def test_posterior_of_a_locked_wheel_skid_matches_the_closed_form(car):
     """A straight locked-wheel skid: v = sqrt(2 mu_s g d), its SD from mu's SD.
 
     The evidence is the four skid marks (no striations) from the lock to the
-    rest, and the rest position; mu ~ N(0.9, 0.05). The posterior median of
-    the CG speed at the start of the marks must match sqrt(2 mu_s g d) and its
-    SD must be v SD(mu)/(2 mu).
+    rest, and the rest position; mu ~ N(0.9, 0.05) is the sliding friction
+    measured on site (``mu_kind = "sliding"``: each tire slides at mu at its
+    static load). The posterior median of the CG speed at the start of the
+    marks must match sqrt(2 mu g d) within 3 % (load transfer makes the
+    degressive tires slide a little below mu) and its SD must be
+    v SD(mu) / (2 mu).
     """
     vehicle, tire = car
     v0 = 50.0 / 3.6
@@ -151,12 +132,13 @@ def test_posterior_of_a_locked_wheel_skid_matches_the_closed_form(car):
         y0=50.0,
         yaw0=0.3,
     )
-    run = simulate(vehicle, tire, man, "fast", dt_out=0.005)
-    from yawkit.case import imprint_scales
-
+    # mu is the sliding friction measured on site (a skid test): each wheel slides at it
+    tires = road_tires(vehicle, tire, 0.9, "sliding")
+    run = simulate(vehicle, tires, man, "fast", dt_out=0.005)
     rng = np.random.default_rng(0)
+    T = float(np.mean(tire.pitches))
     marks, truth = synthesise_marks(
-        run.wheels, "left", 0.032, imprint_scales(vehicle, tire), 80.0, rng,
+        run.wheels, "left", T, tread_of(tire), 80.0, rng,
         outliers=0.0, smooth_path_m=0.0, min_length=2.0,
     )  # fmt: skip
     assert {m.wheel for m in marks} == {"FL", "FR", "RL", "RR"}
@@ -169,7 +151,7 @@ def test_posterior_of_a_locked_wheel_skid_matches_the_closed_form(car):
         v0_km_h=(30.0, 80.0), walkers=20, steps=30, burn=10,
     )  # fmt: skip
     ev = EvidenceSpec.model_validate({"rest": rest})
-    prob = make_problem(vehicle, tire, marks, spec, ev, 0.9, 0.05, 80.0)
+    prob = make_problem(vehicle, tire, marks, spec, ev, 0.9, 0.05, 80.0, "sliding")
     sp = prob.space
     k = int(np.argmin(np.abs(b.t.to_numpy() - LEAD)))
     x = vector_from_truth(sp, v0, b.x[k], b.y[k], b.yaw[k])
@@ -187,8 +169,7 @@ def test_posterior_of_a_locked_wheel_skid_matches_the_closed_form(car):
     t0 = truth[w0]["t_start"]
     s_cg = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(b.x), np.diff(b.y)))])
     d = s_cg[-1] - np.interp(t0, b.t, s_cg)
-    mu_s = _sliding_mu(tire, vehicle, 0.9)
-    v_closed = math.sqrt(2 * mu_s * G * d)
+    v_closed = math.sqrt(2 * 0.9 * G * d)
     sd_closed = v_closed * 0.05 / (2 * 0.9)
 
     def spread(v):  # half the central 68 % range: the SD of a normal, robust to stragglers
@@ -209,7 +190,7 @@ def test_dask_map_gives_the_serial_result(car):
     from yawkit.reconstruct import serial_map
 
     man, run, marks, _ = _synthetic(car, 70 / 3.6, math.radians(250.0), 0.0, 1.0, 5)
-    spec = ReconstructSpec(**(SPEC | {"walkers": 8, "steps": 3, "burn": 1}))
+    spec = ReconstructSpec(**(SPEC | {"walkers": 8, "steps": 10, "burn": 1}))
     prob = make_problem(*car, marks, spec, EvidenceSpec(), 0.9, 0.05, 80.0)
     x = _truth_vector(prob, man, run)
     xs = [x, x * np.r_[1.02, np.ones(len(x) - 1)]]

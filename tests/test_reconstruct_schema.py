@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec, reconstruct_tables
-from yawkit.reconstruct.forward import print_kinematics
 from yawkit.reconstruct.params import Anchor, maneuver_from_vector, parameter_space
 
 
@@ -33,7 +32,7 @@ def test_defaults_are_valid_and_both_tables_optional():
         ({"evidence": {"rest": {"x": 1.0}}}, "rest.y"),
         ({"evidence": {"rest": {"x": 1.0, "y": 2.0, "sd_m": -1.0}}}, "rest.sd_m"),
         ({"evidence": {"pass_points": [{"x": 1.0, "y": 2.0, "sd": 0.3}]}}, "did you mean 'sd_m'"),
-        ({"evidence": {"rest_position": {}}}, "unknown key 'rest_position'"),
+        ({"evidence": {"rest_position": {}}}, "[rest_position]"),
         ({"evidence": 3}, "must be a table"),
     ],
 )
@@ -55,40 +54,6 @@ def test_evidence_reads_rest_and_pass_points():
     )
     assert ev.rest.sd_m == 0.5 and ev.rest.heading_sd_deg == 5.0
     assert ev.pass_points[0].sd_m == 0.2
-
-
-# -- print kinematics: the closed forms of eqs. (9), (11), (12) -------------
-
-
-def test_print_kinematics_free_rolling_and_locked():
-    alpha = np.radians([2.0, 10.0, 40.0])
-    theta, S = print_kinematics(alpha, np.zeros(3), 0.03)
-    # free rolling: theta = 90 deg - alpha, S = T / cos(alpha) (eq. 11 with s_x = 0)
-    np.testing.assert_allclose(theta, np.pi / 2 - alpha, atol=1e-12)
-    np.testing.assert_allclose(S, 0.03 / np.cos(alpha), rtol=1e-12)
-    theta, S = print_kinematics(alpha, np.ones(3), 0.03)
-    assert np.all(theta == 0.0) and np.all(np.isinf(S))
-
-
-def test_print_kinematics_inverts_with_yawkit_slip():
-    from yawkit.slip import slips_from_striations
-
-    alpha = np.radians([5.0, 15.0, 30.0, 12.0])
-    s_x = np.array([0.1, 0.3, 0.05, -0.2])  # braking ..., driving last
-    theta, S = print_kinematics(alpha, s_x, 0.031)
-    # eq. (9) by hand for the first: tan(phi) = tan(alpha)/s_x, theta = phi - alpha
-    phi0 = math.atan(math.tan(alpha[0]) / s_x[0])
-    assert theta[0] == pytest.approx(phi0 - alpha[0], abs=1e-12)
-    brk = slips_from_striations(theta[:3], S[:3], 0.031, "braking")
-    np.testing.assert_allclose(brk.alpha, alpha[:3], atol=1e-9)
-    np.testing.assert_allclose(brk.s_x, s_x[:3], atol=1e-9)
-    drv = slips_from_striations(theta[3:], S[3:], 0.031, "driving")
-    np.testing.assert_allclose(drv.s_x, s_x[3:], atol=1e-9)
-
-
-def test_undefined_slip_is_nan_not_a_guess():
-    theta, S = print_kinematics(np.array([0.0, np.nan]), np.array([0.0, 0.1]), 0.03)
-    assert np.all(np.isnan(theta)) and np.isnan(S[0])
 
 
 # -- the parameter vector ----------------------------------------------------

@@ -55,15 +55,21 @@ def test_toml_round_trip(base, tmp_path):
     assert load_tire(path) == t2
 
 
-def test_unknown_keys_survive_the_round_trip(base, tmp_path):
-    # user notes in extra keys are kept (comments are not: the writer drops them)
+def test_unknown_keys_are_refused_and_notes_survive(base, tmp_path):
+    # an unknown key is a typo until shown otherwise: refused with the key meant, never
+    # kept aside (mu_0 for mu0 used to be tucked away while every force changed)
     path = tmp_path / "t.toml"
     save_tire(base, path)
-    path.write_text(path.read_text().replace("[meta]\n", '[meta]\nnote = "measured 2024"\n'))
+    text = path.read_text()
+    path.write_text(text.replace("[meta]\n", '[meta]\nnote = "measured 2024"\n'))
+    meant = r"t\.toml: meta\.note: unknown key 'note'; did you mean 'notes'"
+    with pytest.raises(ValueError, match=meant):
+        load_tire(path)
+    path.write_text(text.replace("[meta]\n", '[meta]\nnotes = "measured 2024"\n'))
     t = load_tire(path)
-    assert t.extra["meta"]["note"] == "measured 2024"
+    assert t.notes == "measured 2024"
     save_tire(t, tmp_path / "u.toml")
-    assert load_tire(tmp_path / "u.toml").extra["meta"]["note"] == "measured 2024"
+    assert load_tire(tmp_path / "u.toml").notes == "measured 2024"
 
 
 def _pitches(r0):
@@ -115,7 +121,7 @@ def test_missing_toml_key_is_named(base, tmp_path):
     save_tire(base, path)
     text = path.read_text().replace("c_R = 265000.0\n", "")
     path.write_text(text)
-    with pytest.raises(ValueError, match=r"missing \[vertical\] c_R"):
+    with pytest.raises(ValueError, match=r"t\.toml: vertical\.c_R: missing"):
         load_tire(path)
 
 
@@ -142,3 +148,40 @@ def test_patch_length_of_shipped_sets_at_nominal_load(base):
     # eq. (15) with the paper's 205/55 R16 data: Fz = 4700 N gives L_x ~ 0.15 m
     P = base.arrays(1)
     assert patch_length(4700.0, P.r0, P.c_R)[0] == pytest.approx(0.15, abs=5e-4)
+
+
+# -- issue 11, section 6: the characteristic holds over the whole load range -------------
+
+
+def _rill_quadratic(pair, z):
+    """Rill's degressive load law through Y(F_z,nom) and Y(2 F_z,nom), by hand."""
+    y1, y2 = pair
+    return z * (2 * y1 - y2 / 2 - (y1 - y2 / 2) * z)
+
+
+def _rill_linear(pair, z):
+    y1, y2 = pair
+    return y1 + (y2 - y1) * (z - 1.0)
+
+
+@pytest.mark.parametrize("name", builtin_tires())
+def test_shipped_sets_hold_from_0_1_to_2_5_Fz_nom(name):
+    # F_S <= F_M and Rill's dF0 >= 2 F_M / s_M, from the files' pairs by hand
+    t = builtin_tire(name)
+    z = np.linspace(0.1, 2.5, 481)
+    for ax in ("x", "y"):
+        F_M = _rill_quadratic(getattr(t, f"F{ax}_M"), z)
+        F_S = _rill_quadratic(getattr(t, f"F{ax}_S"), z)
+        dF0 = _rill_quadratic(getattr(t, f"dF{ax}0"), z)
+        s_M = _rill_linear(getattr(t, f"s{ax}_M"), z)
+        assert np.all(F_S <= F_M), ax
+        assert np.all(dF0 >= 2 * F_M / s_M), ax
+
+
+def test_rills_pairs_fail_the_load_range_check(base):
+    # Rill's example pairs (F_xS = 4.25/7.6 kN, dF_x0 = 120/200 kN): F_S > F_M below
+    # 2.48 kN and dF0 < 2 F_M/s_M above 9.88 kN (issue 11)
+    with pytest.raises(ValueError, match=r"Fx_S: the sliding force exceeds .* F_z = 400 N"):
+        base.replace(Fx_S=(4250.0, 7600.0))
+    with pytest.raises(ValueError, match=r"dFx0 = .* at F_z = 99\d\d N violates Rill"):
+        base.replace(dFx0=(120000.0, 200000.0))

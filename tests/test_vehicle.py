@@ -8,7 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from yawkit.case_file import load_case, read_maneuver_csv
 from yawkit.cli import main
+from yawkit.constants import G
 from yawkit.marks.wheeltrack import WHEELTRACK_COLUMNS, validate_wheeltrack
 from yawkit.tire.params import builtin_tire
 from yawkit.vehicle import (
@@ -18,10 +20,8 @@ from yawkit.vehicle import (
     brake_torque,
     builtin_vehicle,
     constant_brake,
-    load_case,
     load_vehicle,
     quasi_static_loads,
-    read_maneuver_csv,
     save_vehicle,
     simulate,
     steer_angles,
@@ -30,7 +30,6 @@ from yawkit.vehicle import (
 )
 from yawkit.vehicle.params import vehicle_from_mapping, vehicle_to_mapping
 
-G = 9.81
 SAMPLE = Path(__file__).resolve().parents[1] / "sample_data" / "passat_step_steer" / "case.toml"
 
 
@@ -194,7 +193,7 @@ def test_motion_import_straight_free_rolling(car, tire):
 # --------------------------------------------------------------- the sample case
 @pytest.mark.parametrize("model", ["fast", "full"])
 def test_sample_case_yaws_and_stops(model):
-    from yawkit.vehicle import run_case
+    from yawkit.case_file import run_case
 
     case = load_case(SAMPLE)
     assert case.maneuver.v0 == pytest.approx(53 / 3.6)
@@ -222,8 +221,10 @@ def test_cli_simulate(tmp_path, capsys):
 
 def test_cli_simulate_bad_case(tmp_path, capsys):
     bad = tmp_path / "case.toml"
-    bad.write_text('[vehicle]\nfile = "nope.toml"\n[tire]\nfile = "t.toml"\n[maneuver]\n')
-    assert main(["simulate", str(bad), "--out", str(tmp_path)]) == 2
+    bad.write_text(
+        '[vehicle]\nfile = "nope.toml"\n[tire]\nfile = "t.toml"\n[maneuver]\n[road]\nmu = 0.9\n'
+    )
+    assert main(["simulate", str(bad), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "nope.toml" in err and len(err.strip().splitlines()) == 1
 

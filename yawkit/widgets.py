@@ -13,6 +13,8 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
+from yawkit.constants import KMH
+
 #: Relative pitch lengths offered for a non-uniform shoulder (3 pitch classes).
 PITCH_PATTERNS = {
     "uniform": None,
@@ -122,8 +124,8 @@ class CaseDashboard:
             continuous_update=False, style=style,
         )  # fmt: skip
         self.speed = w.FloatSlider(
-            value=round(s.v0 * 3.6, 1), min=max(5.0, round(0.5 * s.v0 * 3.6)),
-            max=round(1.5 * s.v0 * 3.6), step=0.5, description="initial speed [km/h]",
+            value=round(s.v0 * KMH, 1), min=max(5.0, round(0.5 * s.v0 * KMH)),
+            max=round(1.5 * s.v0 * KMH), step=0.5, description="initial speed [km/h]",
             continuous_update=False, style=style,
         )  # fmt: skip
         self.image = w.Image(format="png", layout=w.Layout(width="900px"))
@@ -167,18 +169,26 @@ class CaseDashboard:
             pattern=PITCH_PATTERNS[self.pattern.value],
             p_percent=self.p_percent.value,
             mu=self.mu.value,
-            v0=self.speed.value / 3.6,
+            v0=self.speed.value / KMH,
         )
         self.image.value = overlay_png(self.case)
         self.numbers.value = numbers_html(rms)
         self.status.value = ""
 
     def _report(self, button=None) -> None:
+        from yawkit.io.output import Outputs
         from yawkit.report.case_report import write_case_report
 
         self.status.value = "writing the report..."
-        files = write_case_report(self.case, self.report_dir)
-        self.status.value = f"wrote {files['report.html']} and {len(files) - 1} more files"
+        try:  # the same safe output as `yawkit report`: no input, no foreign folder, no links
+            with Outputs(self.case.file.input_files().values()) as outs:
+                stage = outs.folder(self.report_dir, "report folder")
+                files = write_case_report(self.case, stage)
+        except (ValueError, OSError) as exc:
+            self.status.value = f"report not written: {exc}"
+            return
+        html = self.report_dir / Path(files["report.html"]).relative_to(stage)
+        self.status.value = f"wrote {html} and {len(files) - 1} more files"
 
     def _ipython_display_(self):
         from IPython.display import display

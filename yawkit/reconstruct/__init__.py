@@ -17,7 +17,7 @@ and the posterior, imported when used, with a clear message when missing):
 """
 
 from yawkit.reconstruct.fit import serial_map, summarise
-from yawkit.reconstruct.forward import MarkEvidence, Problem, marking, predict, print_kinematics
+from yawkit.reconstruct.forward import MarkEvidence, Problem, marking, predict
 from yawkit.reconstruct.params import maneuver_from_vector, parameter_space
 from yawkit.reconstruct.run import (
     Reconstruction,
@@ -38,7 +38,6 @@ __all__ = [
     "marking",
     "parameter_space",
     "predict",
-    "print_kinematics",
     "reconstruct",
     "serial_map",
     "summarise",

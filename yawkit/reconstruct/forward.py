@@ -7,8 +7,9 @@ stations of every mark:
 * the path offset of the wheel's contact point from the measured centreline
   (positive toward the outside of the curve);
 * the striation angle theta and pitch S the wheel prints there, by the print
-  kinematics of DESIGN.md (:func:`print_kinematics`), without depositing
-  every block;
+  kinematics of DESIGN.md (:func:`yawkit.marks.deposition.printed_theta_S`:
+  phi from the slips, theta = phi - alpha, S = T_imprint sin phi / sin theta),
+  without depositing every block;
 * the time at which the wheel passes the first station (the mark's start
   time) and the along-path gap between that station and the point where the
   simulated wheel begins to mark (eq. 18, or a locked wheel);
@@ -33,60 +34,15 @@ S_X_LOCKED = 0.95
 MAX_STEPS = 400
 
 
-def print_kinematics(alpha, s_x, T_imprint):
-    """The striation angle and pitch a wheel prints, from its slips.
-
-    DESIGN.md "Print kinematics": with consistent kinematics a printing
-    block slides along the tire's slip velocity, so the inverse of eqs.
-    (9)-(12) of the reference paper holds at every instant:
-    tan(phi) = tan(alpha)/s_x (eq. 9, phi in (0, pi)), theta = phi - alpha
-    (eq. 12) and S = T_imprint sin(phi)/sin(theta) (eq. 11), which equals
-    T_imprint / (cos(alpha) (1 - s_x)).
-
-    Unlike :func:`yawkit.slip.striations_from_slips` it takes whole
-    WheelTrack columns and never raises: theta is NaN where the slips are
-    NaN or alpha = s_x = 0 (the direction is undefined), 0 with S = inf for a
-    locked wheel (s_x >= 1).
-
-    Parameters
-    ----------
-    alpha : ndarray
-        Slip angle [rad], >= 0 (WheelTrack convention).
-    s_x : ndarray
-        Longitudinal slip, braking positive [-].
-    T_imprint : float or ndarray
-        Imprint pitch, T times the imprint scale [m].
-
-    Returns
-    -------
-    theta : ndarray
-        Striation angle [rad], in [0, pi).
-    S : ndarray
-        Striation pitch along the mark [m].
-    """
-    alpha = np.abs(np.asarray(alpha, float))
-    s_x = np.asarray(s_x, float)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        phi = np.arctan2(np.tan(alpha), s_x)  # eq. (9)
-        theta = phi - alpha  # eq. (12)
-        S = np.asarray(T_imprint, float) / (np.cos(alpha) * (1.0 - s_x))  # eq. (11)
-    undefined = (alpha == 0) & (s_x == 0)
-    locked = s_x >= 1.0
-    theta = np.where(undefined, np.nan, np.where(locked, 0.0, np.maximum(theta, 0.0)))
-    S = np.where(undefined, np.nan, np.where(locked, np.inf, S))
-    return theta, S
-
-
-def marking(Fy, Fz, mu, s_x, p_percent: float) -> np.ndarray:
+def marking(deposit, s_x) -> np.ndarray:
     """Where a wheel leaves a mark: eq. (18) of the reference paper, or locked.
 
-    |F_y| >= p% mu F_z (:func:`yawkit.marks.deposition.mark_condition`); a
-    locked wheel (s_x >= 0.95) prints a skid mark whatever eq. (18) says.
+    ``deposit`` is eq. (18), |F_y| >= p% mu F_z (the ``deposit`` column of
+    :func:`yawkit.marks.deposition.printed_theta_S`); a locked wheel
+    (s_x >= 0.95) prints a skid mark whatever eq. (18) says.
     """
-    from yawkit.marks.deposition import mark_condition
-
     with np.errstate(invalid="ignore"):
-        return mark_condition(Fy, Fz, mu, p_percent) | (np.asarray(s_x) >= S_X_LOCKED)
+        return np.asarray(deposit, bool) | (np.asarray(s_x, float) >= S_X_LOCKED)
 
 
 @dataclass(frozen=True)
@@ -107,8 +63,6 @@ class MarkEvidence:
         T measured on the tire [m].
     tread_pitch_sd : float
         Its SD [m].
-    imprint_scale : float
-        Imprint pitch over T at the static load.
     """
 
     wheel: str
@@ -120,7 +74,6 @@ class MarkEvidence:
     turn: str
     tread_pitch: float
     tread_pitch_sd: float = 0.0
-    imprint_scale: float = 1.0
 
     @property
     def n(self) -> int:
@@ -134,8 +87,9 @@ class Problem:
     Attributes
     ----------
     vehicle, tire
-        Vehicle and tire parameters (the tire scaled by mu/mu0 through the
-        maneuver's mu).
+        Vehicle and tire parameters; at every evaluation the tire is
+        re-referenced to the vector's mu at each wheel's static load
+        (:func:`yawkit.vehicle._tires.road_tires`, ``mu_kind``).
     marks : tuple of MarkEvidence
     evidence : EvidenceSpec
     space : ParameterSpace
@@ -144,6 +98,10 @@ class Problem:
     scales : dict of str -> float
         Model-discrepancy factors on the SDs of each evidence type
         (``theta, S, path, start, rest, pass``); 1 when absent.
+    mu_kind : {"peak", "sliding"}
+        What the case's mu is (DESIGN.md "Friction").
+    kinematics : {"consistent", "paper"}
+        Print kinematics of the marks (as the case's ``[deposition]``).
     """
 
     vehicle: object
@@ -153,6 +111,8 @@ class Problem:
     space: ParameterSpace
     p_percent: float
     scales: dict = field(default_factory=dict)
+    mu_kind: str = "peak"
+    kinematics: str = "consistent"
 
     def with_scales(self, scales: dict) -> Problem:
         from dataclasses import replace
@@ -193,7 +153,11 @@ def simulate_vector(problem: Problem, x, model: str = "fast", dt_out: float | No
 
     man = maneuver_from_vector(problem.space, x)
     dt = problem.space.spec.dt_s if dt_out is None else dt_out
-    mdl = make_model(problem.vehicle, problem.tire, man, model)
+    from yawkit.vehicle._tires import road_tires
+
+    # mu is what the analyst measured: each wheel reaches it at its static load
+    tires = road_tires(problem.vehicle, problem.tire, man.mu, problem.mu_kind)
+    mdl = make_model(problem.vehicle, tires, man, model)
     t, Y, stats = integrate(
         mdl.f_batch,
         mdl.initial_state(),
@@ -210,12 +174,35 @@ def simulate_vector(problem: Problem, x, model: str = "fast", dt_out: float | No
     return man, SimResult(body, wheels, model, stats, {"maneuver": man.name})
 
 
-def _wheel_arrays(wheels, wheel: str, t_min: float) -> dict:
-    rows = wheels[(wheels["wheel"] == wheel) & (wheels["t"] >= t_min)]
-    return {k: rows[k].to_numpy(float) for k in ("t", "xQ", "yQ", "alpha", "sx", "Fy", "Fz", "mu")}
+def tread_of(tire):
+    """The :class:`~yawkit.marks.tread.Tread` of a tire file (radius, stiffness, width, pitches)."""
+    from yawkit.marks.tread import Tread
+
+    return Tread(tire.r0, tire.c_R, tire.width, np.asarray(tire.pitches, float))
 
 
-def predict_mark(w: dict, mark: MarkEvidence, pitch_scale: float, p_percent: float) -> dict:
+def _printed(problem: Problem, wheels, pitch_scale: float, t_min: float) -> dict:
+    """Per wheel: the WheelTrack arrays and the theta, S, mask it prints (t >= t_min)."""
+    from yawkit.marks.deposition import printed_theta_S
+
+    tire = problem.tire
+    T = float(np.mean(tire.pitches)) * pitch_scale
+    pr = printed_theta_S(wheels, T, tread_of(tire), problem.kinematics, problem.p_percent)
+    out = {}
+    for mark in problem.marks:
+        sel = (wheels["wheel"] == mark.wheel).to_numpy() & (wheels["t"].to_numpy() >= t_min)
+        psel = (pr["wheel"] == mark.wheel).to_numpy() & (pr["t"].to_numpy() >= t_min)
+        w = {k: wheels.loc[sel, k].to_numpy(float) for k in ("t", "xQ", "yQ", "sx")}
+        # S scales with the mark's own T against the tire's mean pitch
+        ratio = mark.tread_pitch / float(np.mean(tire.pitches))
+        w["theta"] = pr.loc[psel, "theta"].to_numpy(float)
+        w["S"] = pr.loc[psel, "S"].to_numpy(float) * ratio
+        w["mask"] = marking(pr.loc[psel, "deposit"].to_numpy(bool), w["sx"])
+        out[mark.wheel] = w
+    return out
+
+
+def predict_mark(w: dict, mark: MarkEvidence) -> dict:
     """The evidence one wheel's simulated track predicts at a mark's stations."""
     from yawkit.marks.compare import project_onto_polyline
 
@@ -235,17 +222,16 @@ def predict_mark(w: dict, mark: MarkEvidence, pitch_scale: float, p_percent: flo
         s_proj[beyond] = np.where(d0 < d1, 0.0, s_path[-1])
     sign = -1.0 if mark.turn == "left" else 1.0  # positive toward the outside
     ts = np.interp(s_proj, s_path, t)
-    T_imp = mark.tread_pitch * pitch_scale * mark.imprint_scale
-    theta_all, S_all = print_kinematics(w["alpha"][keep], w["sx"][keep], T_imp)
-    mk = marking(w["Fy"][keep], w["Fz"][keep], w["mu"][keep], w["sx"][keep], p_percent)
-    theta = np.interp(ts, t, theta_all)
+    th, S_all, mk = w["theta"][keep], w["S"][keep], w["mask"][keep]
+    ok = np.isfinite(th)
+    theta = np.interp(ts, t[ok], th[ok]) if ok.sum() >= 2 else np.full(len(ts), np.nan)
+    okS = np.isfinite(S_all)
+    S = np.interp(ts, t[okS], S_all[okS]) if okS.sum() >= 2 else np.full(len(ts), np.nan)
     sx = np.interp(ts, t, w["sx"][keep])
-    S = np.interp(ts, t, np.where(np.isfinite(S_all), S_all, 1e3))
     idx = np.clip(np.searchsorted(t, ts), 0, len(t) - 1)
     # along-path gap from where the simulated wheel begins to mark to the first station
     first = np.flatnonzero(mk)
-    s_first = float(s_proj[0])
-    gap = (s_path[first[0]] - s_first) if len(first) else math.nan
+    gap = (s_path[first[0]] - float(s_proj[0])) if len(first) else math.nan
     return {
         "t": ts,
         "s_path": s_proj,
@@ -273,11 +259,12 @@ def predict(problem: Problem, x, model: str = "fast", dt_out: float | None = Non
     lead = problem.space.spec.lead_s
     pitch_scale = float(x[problem.space.index("pitch_scale")])
     marks = {}
+    printed = _printed(problem, run.wheels, pitch_scale, lead - 0.05)
     for mark in problem.marks:
-        w = _wheel_arrays(run.wheels, mark.wheel, lead - 0.05)
+        w = printed[mark.wheel]
         if len(w["t"]) < 3:
             return Prediction(False, f"the run ends before the {mark.wheel} mark", {})
-        marks[mark.wheel] = predict_mark(w, mark, pitch_scale, problem.p_percent)
+        marks[mark.wheel] = predict_mark(w, mark)
     body = run.body
     rest = (float(body.x.iloc[-1]), float(body.y.iloc[-1]), float(body.yaw.iloc[-1]))
     pd_ = None

@@ -49,7 +49,6 @@ def mark_evidence(
     turn: str,
     tread_pitch: float,
     tread_pitch_sd: float = 0.0,
-    imprint_scale: float = 1.0,
     step: float = 0.5,
 ) -> MarkEvidence:
     """The evidence of one measured mark, thinned to about ``step`` metres.
@@ -62,8 +61,6 @@ def mark_evidence(
     wheel, turn : str
     tread_pitch, tread_pitch_sd : float
         T and its SD [m].
-    imprint_scale : float
-        Imprint pitch over T.
     step : float
         Station spacing kept [m].
     """
@@ -92,7 +89,6 @@ def mark_evidence(
         turn=turn,
         tread_pitch=float(tread_pitch),
         tread_pitch_sd=float(tread_pitch_sd),
-        imprint_scale=float(imprint_scale),
     )
 
 
@@ -120,6 +116,8 @@ def make_problem(
     mu: float,
     mu_sd: float,
     p_percent: float,
+    mu_kind: str = "peak",
+    kinematics: str = "consistent",
 ) -> Problem:
     """The reconstruction problem of a case, the pose anchored at the marks."""
     marks = tuple(marks)
@@ -139,7 +137,7 @@ def make_problem(
             "the evidence contradicts itself: some marks turn left, others right"
         )
     space = parameter_space(spec, anchor_of(marks), mu, mu_sd, pitch_sd_rel, turns.pop())
-    return Problem(vehicle, tire, marks, evidence, space, p_percent)
+    return Problem(vehicle, tire, marks, evidence, space, p_percent, {}, mu_kind, kinematics)
 
 
 @dataclass

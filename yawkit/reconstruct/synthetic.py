@@ -6,7 +6,8 @@ brake ramp, a drive torque or a light drag; 40-110 km/h; left or right).
 :func:`synthesise_marks` runs it (normally on the full model, so that the
 fit on the fast model meets a model error) and reads "measured" marks from
 the WheelTrack: the stations of each wheel's first marking stretch (eq. 18
-or locked), the striation angle and pitch by the print kinematics, with
+or locked), the striation angle and pitch by the print kinematics
+(:func:`yawkit.marks.deposition.printed_theta_S` with the truth's tread), with
 noise like a photo measurement's: independent station noise at the stated
 SDs, a smooth along-mark error (the centreline click and a slowly varying
 read-out bias), and a share of gross outliers (stations where the reading
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from yawkit.reconstruct.forward import MarkEvidence, marking, print_kinematics
+from yawkit.reconstruct.forward import MarkEvidence, marking
 from yawkit.vehicle.maneuver import Maneuver, TimeTable
 
 KINDS = ("coasting", "braking", "driving")
@@ -81,7 +82,7 @@ def synthesise_marks(
     wheels,
     turn: str,
     tread_pitch: float,
-    imprint_scales: dict,
+    tread,
     p_percent: float,
     rng: np.random.Generator,
     max_length: float = 25.0,
@@ -93,8 +94,23 @@ def synthesise_marks(
     smooth_S_rel: float = 0.01,
     smooth_path_m: float = 0.03,
     min_length: float = 3.0,
+    kinematics: str = "consistent",
 ) -> tuple[list[MarkEvidence], dict]:
     """Measured-like marks from a truth run's WheelTrack.
+
+    Parameters
+    ----------
+    wheels : DataFrame
+        The truth run's WheelTrack.
+    turn : {"left", "right"}
+    tread_pitch : float
+        T of the truth's tire [m] (what the analyst measures).
+    tread : Tread
+        The truth's tread (:func:`yawkit.reconstruct.forward.tread_of`).
+    p_percent : float
+        p% of eq. (18).
+    rng : numpy Generator
+        All noise comes from it.
 
     Returns
     -------
@@ -104,10 +120,14 @@ def synthesise_marks(
     truth : dict of str -> dict
         Per wheel ``t_start`` [s] (first station) and ``sx_median``.
     """
+    from yawkit.marks.deposition import printed_theta_S
+
+    printed = printed_theta_S(wheels, tread_pitch, tread, kinematics, p_percent)
     marks, truth = [], {}
     for wheel in ("FL", "FR", "RL", "RR"):
         w = wheels[wheels["wheel"] == wheel]
-        mk = marking(*(w[c].to_numpy(float) for c in ("Fy", "Fz", "mu", "sx")), p_percent)
+        pw = printed[printed["wheel"] == wheel]
+        mk = marking(pw["deposit"].to_numpy(bool), w["sx"].to_numpy(float))
         idx = np.flatnonzero(mk)
         if len(idx) < 3:
             continue
@@ -123,12 +143,13 @@ def synthesise_marks(
         j = np.interp(s_st, s, np.arange(len(s)))
         t_run = w.t.to_numpy(float)[run]
         sx_run = w.sx.to_numpy(float)[run]
-        al_run = w.alpha.to_numpy(float)[run]
+        th_run = pw["theta"].to_numpy(float)[run]
+        S_run = pw["S"].to_numpy(float)[run]
         x = np.interp(j, np.arange(len(s)), xy[:, 0])
         y = np.interp(j, np.arange(len(s)), xy[:, 1])
         sx = np.interp(j, np.arange(len(s)), sx_run)
-        al = np.interp(j, np.arange(len(s)), al_run)
-        theta, S = print_kinematics(al, sx, tread_pitch * imprint_scales[wheel])
+        theta = np.interp(j, np.arange(len(s)), th_run)
+        S = np.interp(j, np.arange(len(s)), S_run)
         n = len(s_st)
 
         def smooth(amp, n=n):
@@ -165,7 +186,6 @@ def synthesise_marks(
                 turn=turn,
                 tread_pitch=tread_pitch,
                 tread_pitch_sd=0.0005,
-                imprint_scale=imprint_scales[wheel],
             )
         )
         truth[wheel] = {
