@@ -32,7 +32,16 @@ P_PERCENT = 80.0
 
 def _spec_kw(quick: bool) -> dict:
     if quick:
-        return dict(max_evals=400, restarts=1, walkers=16, steps=30, burn=10, station_step_m=1.0)
+        return dict(
+            max_evals=400,
+            restarts=1,
+            walkers=28,
+            steps=20,
+            burn=8,
+            station_step_m=1.0,
+            steer_knots_s=[0.2, 0.5, 1.2],
+            torque_knots_s=[0.0, 1.5],
+        )
     return dict(max_evals=1200, restarts=2, walkers=32, steps=60, burn=25, station_step_m=0.5)
 
 

@@ -190,7 +190,7 @@ def test_dask_map_gives_the_serial_result(car):
     from yawkit.reconstruct import serial_map
 
     man, run, marks, _ = _synthetic(car, 70 / 3.6, math.radians(250.0), 0.0, 1.0, 5)
-    spec = ReconstructSpec(**(SPEC | {"walkers": 8, "steps": 10, "burn": 1}))
+    spec = ReconstructSpec(**(SPEC | {"walkers": 22, "steps": 10, "burn": 1}))
     prob = make_problem(*car, marks, spec, EvidenceSpec(), 0.9, 0.05, 80.0)
     x = _truth_vector(prob, man, run)
     xs = [x, x * np.r_[1.02, np.ones(len(x) - 1)]]

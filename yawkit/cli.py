@@ -943,6 +943,7 @@ def _add_reconstruct(sub) -> None:
     g.add_argument("--workers", type=int, default=1, help="dask LocalCluster workers (1: serial)")
     g.add_argument("--scheduler", default=None, help="an existing dask scheduler, tcp://HOST:8786")
     p.add_argument("--seed", type=int, default=0, help="random seed (results reproducible)")
+    _add_overwrite(p)
     p.set_defaults(func=_run_reconstruct)
 
 
@@ -971,30 +972,36 @@ def _run_reconstruct(args) -> None:
     from pathlib import Path
 
     from yawkit.case import CaseAnalysis, evaluation_map, reconstruction_problem
-    from yawkit.contracts.reconstruct import reconstruct_tables
+    from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
+    from yawkit.io.output import Outputs, case_inputs
 
     if args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")
     try:
-        case = CaseAnalysis(args.case)
-        spec, evidence = reconstruct_tables(case.file.raw, str(args.case))
-        if args.samples is not None:
-            if args.samples < spec.walkers:
-                raise UsageError(f"--samples must be at least the {spec.walkers} walkers")
-            steps = spec.burn + _m.ceil(args.samples / spec.walkers)
-            spec = spec.model_validate(spec.model_dump() | {"steps": steps})
-        problem = reconstruction_problem(case, spec, evidence)
-        csf = case.critical_speed()
-        csf_speed = float(np.nanmedian(csf["speed_m_s"])) if len(csf) else math.nan
-        from yawkit.reconstruct import reconstruct
+        # the output folder is checked before the long run, and filled only on success
+        with Outputs(case_inputs(args.case), args.overwrite) as outs:
+            out = outs.folder(args.out, "--out")
+            case = CaseAnalysis(args.case)
+            spec = case.file.reconstruct or ReconstructSpec()
+            evidence = case.file.evidence or EvidenceSpec()
+            if args.samples is not None:
+                if args.samples < spec.walkers:
+                    raise UsageError(f"--samples must be at least the {spec.walkers} walkers")
+                steps = spec.burn + _m.ceil(args.samples / spec.walkers)
+                spec = spec.model_validate(spec.model_dump() | {"steps": steps})
+            problem = reconstruction_problem(case, spec, evidence)
+            csf = case.critical_speed()
+            csf_speed = float(np.nanmedian(csf["speed_m_s"])) if len(csf) else math.nan
+            from yawkit.reconstruct import reconstruct
 
-        with evaluation_map(args.workers, args.scheduler) as map_fn:
-            rec = reconstruct(problem, map_fn, args.seed, _tqdm_progress())
-        from yawkit.io.reconstruct_figures import write_figures
-        from yawkit.io.reconstruction import result_object, write_reconstruction
+            with evaluation_map(args.workers, args.scheduler) as map_fn:
+                rec = reconstruct(problem, map_fn, args.seed, _tqdm_progress())
+            from yawkit.io.reconstruct_figures import write_figures
+            from yawkit.io.reconstruction import result_object, write_reconstruction
 
-        files = write_reconstruction(rec, args.out, case.file.raw, Path(args.case), csf_speed)
-        files |= write_figures(rec, args.out, case.image(), case.georef(), csf_speed)
+            files = write_reconstruction(rec, out, case.file.raw, Path(args.case), csf_speed)
+            files |= write_figures(rec, out, case.image(), case.georef(), csf_speed)
+        files = {k: Path(args.out) / p.name for k, p in files.items()}
     except (ValueError, OSError, ImportError) as exc:
         raise UsageError(str(exc)) from None
     obj = result_object(rec, csf_speed)

@@ -90,7 +90,8 @@ class ReconstructSpec(StrictModel):
     polish : {"full", "fast", "none"}
         Local least-squares polish of the best fit (model used).
     walkers, steps, burn : int
-        emcee ensemble size, steps, and steps dropped as burn-in.
+        emcee ensemble size (raised to 2 x the parameter count + 2 when
+        smaller), steps, and steps dropped as burn-in.
     station_step_m : float
         Spacing of the stations used in the likelihood (thinned from the
         measurement) [m].

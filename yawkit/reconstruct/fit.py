@@ -318,9 +318,11 @@ def sample_posterior(
     emcee = require("emcee")
     spec = problem.space.spec
     rng = np.random.default_rng(seed + 1)
-    p0 = initial_ball(problem, np.asarray(x_best, float), cov, spec.walkers, rng)
+    # an ensemble needs more walkers than dimensions: at least 2 dim + 2
+    walkers = max(spec.walkers, 2 * problem.space.dim + 2)
+    p0 = initial_ball(problem, np.asarray(x_best, float), cov, walkers, rng)
     sampler = emcee.EnsembleSampler(
-        spec.walkers,
+        walkers,
         problem.space.dim,
         functools.partial(log_posterior_blob, problem),
         pool=_MapPool(map_fn),
@@ -328,7 +330,7 @@ def sample_posterior(
     )
     sampler.random_state = np.random.RandomState(seed + 2).get_state()
     for i, _ in enumerate(sampler.sample(p0, iterations=spec.steps), 1):
-        progress("posterior", i * spec.walkers, spec.steps * spec.walkers)
+        progress("posterior", i * walkers, spec.steps * walkers)
     burn = spec.burn
     chain = sampler.get_chain(discard=burn, flat=True)
     blobs = sampler.get_blobs(discard=burn, flat=True)
@@ -339,7 +341,7 @@ def sample_posterior(
         np.asarray(blobs, float)[ok],
         lp[ok],
         float(np.mean(sampler.acceptance_fraction)),
-        spec.walkers * spec.steps,
+        walkers * spec.steps,
     )
 
 
