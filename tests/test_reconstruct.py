@@ -181,6 +181,7 @@ def test_posterior_of_a_locked_wheel_skid_matches_the_closed_form(car):
     assert 0.5 * 0.05 < spread(post.samples[:, sp.index("mu")]) < 1.6 * 0.05
 
 
+@pytest.mark.slow
 def test_dask_map_gives_the_serial_result(car):
     """A real 2-worker LocalCluster evaluates the same numbers as the serial map."""
     pytest.importorskip("distributed")
