@@ -176,6 +176,26 @@ def _cma(problem, free, u_base, u0, sigma, max_evals, seed, map_fn, progress, do
     return u, float(es.result.fbest), n, ", ".join(es.stop())
 
 
+def speed_hint(problem: Problem) -> float | None:
+    """The marks' own speed scale: the median critical speed of eq. (1) over the marks.
+
+    A circle fitted to the first 10 m of each mark (:func:`yawkit.critical_speed.
+    speed_from_polyline`) with the prior mean of mu; None when no mark gives one.
+    The search starts one of its runs there: evidence, not the analyst's guess.
+    """
+    from yawkit.critical_speed import speed_from_polyline
+
+    mu = float(problem.space.prior_mean[problem.space.index("mu")])
+    v = []
+    for m in problem.marks:
+        try:
+            v.append(speed_from_polyline(m.xy, mu, 0.0, chord_length=10.0).speed)
+        except ValueError:
+            continue
+    v = [x for x in v if np.isfinite(x)]
+    return float(np.median(v)) if v else None
+
+
 def global_search(
     problem: Problem,
     map_fn: MapFn = serial_map,
@@ -184,7 +204,8 @@ def global_search(
 ) -> SearchResult:
     """CMA-ES in two stages (see the module docstring).
 
-    Stage 1, from ``spec.restarts`` random starts drawn from the seed: the
+    Stage 1, from ``spec.restarts`` random starts drawn from the seed (the
+    first with v0 at the marks' critical speed, :func:`speed_hint`): the
     speed, pose and steering with the car coasting (torques 0) and the
     nuisances at their prior means, on a tempered objective (SDs times
     :data:`TEMPER`); the path and theta of the marks fix these first.
@@ -212,9 +233,14 @@ def global_search(
     n2 = max(spec.max_evals - n1 * spec.restarts, 4 * spec.popsize)
     total = n1 * spec.restarts + n2
     best_u, best_f, done, starts = None, math.inf, 0, []
-    for _ in range(spec.restarts):
+    hint = speed_hint(problem)
+    i_v0 = sp.index("v0")
+    for k in range(spec.restarts):
         u0 = base.copy()
         u0[free1] = rng.uniform(0.2, 0.8, len(free1))
+        if k == 0 and hint is not None:
+            # the first start at the marks' critical speed (it reads a little low: +5 %)
+            u0[i_v0] = float(np.clip(sp.to_unit(np.full(sp.dim, 1.05 * hint))[i_v0], 0.05, 0.95))
         seed_k = int(rng.integers(1, 2**31 - 1))
         u, f, n, why = _cma(
             tempered, free1, base, u0, 0.3, n1, seed_k, map_fn, progress, done, total

@@ -34,7 +34,7 @@ from yawkit.reconstruct.likelihood import discrepancy_scales
 from yawkit.reconstruct.params import Anchor, parameter_space
 
 #: a best fit whose median path offset exceeds this did not find the marks [m]
-PATH_MISS_M = 1.0
+PATH_MISS_M = 0.5
 #: a discrepancy factor above this means the evidence cannot be fitted together
 K_CONTRADICTION = 30.0
 
