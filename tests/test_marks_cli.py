@@ -88,7 +88,8 @@ def test_marks_with_photo_writes_overlay(capsys, case):
     ("extra", "message"),
     [
         (["--p-percent", "150"], "argument --p-percent: must lie in [0, 100] %, got 150.0"),
-        (["--photo", "x.png"], "--photo and --world go together"),
+        (["--world", "x.pgw"], "--world goes with --photo"),
+        (["--photo", "x.png"], "x.png: image not found"),
         (["--mu", "-1"], "argument --mu: must lie in (0.05, 1.5], got -1.0"),
         (["--mu", "0"], "argument --mu: must lie in (0.05, 1.5], got 0.0"),
     ],

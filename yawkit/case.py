@@ -348,15 +348,23 @@ def case_tread(tire, settings: Settings):
     )
 
 
-def deposit_case(sim, tread, settings: Settings, kinematics: str = "consistent"):
+def deposit_case(sim, tread, settings: Settings, kinematics: str = "consistent", track=None):
     """Step 5: deposit the striated marks of the simulated run (Section 5).
 
     ``kinematics`` is the case's ``[deposition] kinematics`` (``"consistent"``
     or the paper's literal eq. 22, ``"paper"``; see :func:`yawkit.marks.deposit_marks`).
+    ``track`` is ``prepare_track(sim.wheels)`` when the caller keeps it: a
+    slider that moves only the pitch or p% then skips validating the
+    WheelTrack again.
     """
     from yawkit.marks import deposit_marks
 
-    return deposit_marks(sim.wheels, tread, p_percent=settings.p_percent, kinematics=kinematics)
+    return deposit_marks(
+        sim.wheels if track is None else track,
+        tread,
+        p_percent=settings.p_percent,
+        kinematics=kinematics,
+    )
 
 
 def compare_marks(inverted: dict, measured: dict, markset) -> tuple[dict, pd.DataFrame]:
@@ -513,8 +521,12 @@ class CaseAnalysis:
             self.progress(
                 f"depositing marks (p% = {s.p_percent:g}, T = {self.tread_pitch * 1e3:.1f} mm)"
             )
+            sim = self.simulation()
+            track = self._cached("track", (s.mu, s.v0), lambda: prepare_track(sim.wheels))
             tread = case_tread(self.sim_case.tire, s)
-            return deposit_case(self.simulation(), tread, s, self.kinematics)
+            return deposit_case(sim, tread, s, self.kinematics, track)
+
+        from yawkit.marks.deposition import prepare_track
 
         return self._cached("deposit", key, run)
 
