@@ -759,6 +759,23 @@ CASES: list[Case] = [
         ],
         "symbolic link",
     ),
+    E(
+        "recon-case-missing",
+        lambda w: ["reconstruct", w.out("no.toml"), "--out", w.out()],
+        "no.toml",
+    ),
+    E("recon-out-empty", lambda w: ["reconstruct", w.case, "--out", ""], "--out", "empty path"),
+    E("recon-out-foreign", lambda w: ["reconstruct", w.case, "--out", _foreign(w)], "--overwrite"),
+    E(
+        "recon-out-symlink",
+        lambda w: ["reconstruct", w.case, "--out", _symlink_out(w)],
+        "symbolic link",
+    ),
+    E(
+        "recon-workers-zero",
+        lambda w: ["reconstruct", w.case, "--out", w.out(), "--workers", "0"],
+        "workers",
+    ),
     E("dash-case-missing", lambda w: ["dashboard", w.out("nope.toml")], "nope.toml"),
     E("dash-out-foreign", lambda w: ["dashboard", w.case, "--out", _foreign(w)], "--overwrite"),
     E("dash-out-is-case", lambda w: ["dashboard", w.case, "--out", w.case], "--out"),
