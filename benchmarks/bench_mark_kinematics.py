@@ -32,8 +32,8 @@ import numpy as np
 from yawkit import slip
 from yawkit.marks import Tread, deposit_marks, imprint_scale, printed_theta_S
 from yawkit.marks.compare import simulated_at_stations
-from yawkit.tire.params import builtin_tire
-from yawkit.vehicle import builtin_vehicle, simulate, step_steer
+from yawkit.parameters import builtin_tire, builtin_vehicle
+from yawkit.vehicle import simulate, step_steer
 from yawkit.vehicle.maneuver import TimeTable
 
 V0 = 60 / 3.6

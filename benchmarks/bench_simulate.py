@@ -74,8 +74,8 @@ print(json.dumps({"wall": best, "cpu": best_cpu, "nfe": calls[0], "runs": runs,
 
 
 def _setup():
-    from yawkit.tire.params import builtin_tire
-    from yawkit.vehicle import builtin_vehicle, step_steer
+    from yawkit.parameters import builtin_tire, builtin_vehicle
+    from yawkit.vehicle import step_steer
 
     car = builtin_vehicle("vw_passat_b5_2003")
     tire = builtin_tire("firestone_firehawk_195_65_r15")

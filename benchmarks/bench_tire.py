@@ -26,15 +26,8 @@ import timeit
 
 import numpy as np
 
-from yawkit.tire import (
-    builtin_tire,
-    contact,
-    contact_geometry,
-    dynamic_forces,
-    slips,
-    steady_forces,
-    tmeasy,
-)
+from yawkit.parameters import builtin_tire
+from yawkit.tire import contact, contact_geometry, dynamic_forces, slips, steady_forces, tmeasy
 
 
 def _inputs(n: int, rng: np.random.Generator):

@@ -211,8 +211,7 @@ def test_vehicle_outline_from_the_passat():
     from pathlib import Path
 
     from yawkit.io.dxf import vehicle_outline
-    from yawkit.tire.params import load_tire
-    from yawkit.vehicle.params import load_vehicle
+    from yawkit.parameters import load_tire, load_vehicle
 
     data = Path(__file__).resolve().parents[1] / "yawkit" / "data"
     veh = load_vehicle(data / "vehicles" / "vw_passat_b5_2003.toml")

@@ -14,8 +14,7 @@ import pytest
 
 from yawkit.case_file import load_case, load_case_file
 from yawkit.cli import main
-from yawkit.tire.params import load_tire
-from yawkit.vehicle.params import load_vehicle
+from yawkit.parameters import load_tire, load_vehicle
 
 
 def _one_line(exc: pytest.ExceptionInfo, path, *needles) -> str:
@@ -308,8 +307,7 @@ def test_simulation_length_bombs(write_case, case_dict, changes, needle):
 
 
 def test_shipped_parameter_files_pass():
-    from yawkit.tire import builtin_tire, builtin_tires
-    from yawkit.vehicle import builtin_vehicle, builtin_vehicles
+    from yawkit.parameters import builtin_tire, builtin_tires, builtin_vehicle, builtin_vehicles
 
     assert all(builtin_tire(n).name for n in builtin_tires())
     assert all(builtin_vehicle(n).mass > 0 for n in builtin_vehicles())
@@ -360,6 +358,22 @@ def test_contracts_and_io_import_no_domain():
     loaded = json.loads(run.stdout)
     allowed = ("yawkit", "yawkit.constants", "yawkit.contracts", "yawkit.io")
     assert all(m in allowed or m.startswith(allowed[2:]) for m in loaded), loaded
+
+
+def test_physics_packages_import_no_file_io():
+    # DESIGN.md: the physics does no file I/O; parameter files are read by yawkit.parameters
+    import subprocess
+
+    physics = "slip critical_speed tire vehicle marks reconstruct".split()
+    code = (
+        "import sys, json\n"
+        + "".join(f"import yawkit.{name}\n" for name in physics)
+        + "print(json.dumps(sorted(m for m in sys.modules if m.startswith('yawkit'))))"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    loaded = json.loads(run.stdout)
+    assert not [m for m in loaded if m.startswith(("yawkit.io", "yawkit.parameters"))], loaded
 
 
 def test_toml_is_written_by_tomli_w_and_reads_back(tmp_path, case_dict):

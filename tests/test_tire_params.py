@@ -5,14 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from yawkit.tire import (
-    builtin_tire,
-    builtin_tires,
-    load_tire,
-    pack_tires,
-    patch_length,
-    save_tire,
-)
+from yawkit.parameters import builtin_tire, builtin_tires, load_tire, save_tire
+from yawkit.tire import pack_tires, patch_length
 from yawkit.tire.params import TireArrays
 
 

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from yawkit.marks import mark_condition
+from yawkit.parameters import builtin_tire, builtin_tires, builtin_vehicle
 from yawkit.tire import tmeasy
-from yawkit.tire.params import builtin_tire, builtin_tires
 from yawkit.tire.road import friction_ratio, scale_to_road
-from yawkit.vehicle import builtin_vehicle, simulate, step_steer
+from yawkit.vehicle import simulate, step_steer
 from yawkit.vehicle._tires import road_tires
 
 

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from yawkit.parameters import builtin_tire
 from yawkit.tire import (
     aligning_torque,
-    builtin_tire,
     characteristic,
     design_slips,
     dynamic_forces,

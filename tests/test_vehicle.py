@@ -12,17 +12,14 @@ from yawkit.case_file import load_case, read_maneuver_csv
 from yawkit.cli import main
 from yawkit.constants import G
 from yawkit.marks.wheeltrack import WHEELTRACK_COLUMNS, validate_wheeltrack
-from yawkit.tire.params import builtin_tire
+from yawkit.parameters import builtin_tire, builtin_vehicle, load_vehicle, save_vehicle
 from yawkit.vehicle import (
     BODY_COLUMNS,
     WHEELS,
     TimeTable,
     brake_torque,
-    builtin_vehicle,
     constant_brake,
-    load_vehicle,
     quasi_static_loads,
-    save_vehicle,
     simulate,
     steer_angles,
     step_steer,

@@ -12,8 +12,8 @@ for some 50 ms (55-57 N, issue 11).
 import numpy as np
 import pytest
 
-from yawkit.tire.params import builtin_tire
-from yawkit.vehicle import builtin_vehicle, simulate
+from yawkit.parameters import builtin_tire, builtin_vehicle
+from yawkit.vehicle import simulate
 from yawkit.vehicle.maneuver import Maneuver
 
 

@@ -17,15 +17,8 @@ import numpy as np
 import pytest
 
 from yawkit.constants import G
-from yawkit.tire.params import builtin_tire
-from yawkit.vehicle import (
-    CircleDriver,
-    SpeedHold,
-    builtin_vehicle,
-    constant_brake,
-    simulate,
-    step_steer,
-)
+from yawkit.parameters import builtin_tire, builtin_vehicle
+from yawkit.vehicle import CircleDriver, SpeedHold, constant_brake, simulate, step_steer
 
 TABLE1_KG = np.array([465.0, 475.0, 345.0, 350.0])  # Table 1 of the paper, FL FR RL RR
 

@@ -5,15 +5,13 @@ parameters of n wheels are packed once into plain arrays for the hot path.
 
 Parameters (:mod:`yawkit.tire.params`)
     ``TireParams``            validated dataclass of one TMeasy set (Rill)
-    ``load_tire(path)``       TOML -> TireParams; ``save_tire(params, path)``
-    ``builtin_tires()``       names shipped in ``yawkit/data/tires``
-    ``builtin_tire(name)``    e.g. ``"firestone_firehawk_195_65_r15"``,
-                              ``"passenger_205_55_r16"``
     ``pack_tires([...])``     -> ``TireArrays`` (plain (n,) arrays); also
                               ``TireParams.arrays(n)``; ``TireArrays.repeat(k)``,
                               ``.repeat_each(k)`` (batches), ``.as_column()``
                               ((n, 1) arrays for wheel-major (n, k) inputs),
                               ``.laws(mu, ndim)`` (load-law coefficients)
+    (the files: ``load_tire``, ``save_tire``, ``builtin_tire``, ``builtin_tires``
+    are in :mod:`yawkit.parameters`; the physics does no file I/O)
 
 TMeasy (:mod:`yawkit.tire.tmeasy`), all taking ``P: TireArrays`` first
     ``slips(vx, vy, omega, r_d, v_N, omega_n=None, camber=0, L=0, R_B=0)``
@@ -59,11 +57,7 @@ from yawkit.tire.contact import (
 from yawkit.tire.params import (
     TireArrays,
     TireParams,
-    builtin_tire,
-    builtin_tires,
-    load_tire,
     pack_tires,
-    save_tire,
 )
 from yawkit.tire.patch import boundary_angles, deflection, patch_length, patch_width
 from yawkit.tire.road import MU_KINDS, friction_ratio, scale_to_road
@@ -100,8 +94,6 @@ __all__ = [
     "aligning_torque",
     "bore_radius",
     "boundary_angles",
-    "builtin_tire",
-    "builtin_tires",
     "characteristic",
     "contact_geometry",
     "deflection",
@@ -109,14 +101,12 @@ __all__ = [
     "dynamic_forces",
     "friction_ratio",
     "load_dependent",
-    "load_tire",
     "overturning_moment",
     "pack_tires",
     "patch_length",
     "patch_width",
     "pneumatic_trail",
     "rolling_resistance",
-    "save_tire",
     "scale_to_road",
     "slips",
     "static_deflection",

@@ -1,4 +1,4 @@
-"""TMeasy tire parameter sets: a validated dataclass, TOML in/out, hot-path arrays.
+"""TMeasy tire parameter sets: a validated dataclass, its TOML layout, hot-path arrays.
 
 Parameters follow Rill's TMeasy (G. Rill, *Road Vehicle Dynamics: Fundamentals
 and Modeling*, CRC 2011, ch. 3, and its 2nd ed. with A. Arrieta Castro, 2020;
@@ -27,6 +27,10 @@ Slips in these files are Rill's TMeasy slips (see :mod:`yawkit.tire.tmeasy`).
 Files are validated by :class:`yawkit.contracts.schema.TireSchema`, which
 declares each key's unit and range: an unknown key is refused with the key
 that was probably meant (``mu_0`` -> "did you mean 'mu0'?"), never kept aside.
+The files are read and written by :mod:`yawkit.parameters` (orchestration: the
+physics does no file I/O); this module converts the validated layout
+(:meth:`TireParams.from_schema`, :meth:`TireParams.from_dict`,
+:meth:`TireParams.to_dict`).
 """
 
 from __future__ import annotations
@@ -34,14 +38,11 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from importlib import resources
-from pathlib import Path
 
 import numpy as np
 
 from yawkit.contracts.base import validate
 from yawkit.contracts.schema import TireSchema
-from yawkit.io.tomlio import dump_toml, read_toml_schema
 
 #: Loads, in F_z,nom, over which the characteristic must be valid (issue 11, sec. 6).
 LOAD_RANGE = (0.1, 2.5)
@@ -701,44 +702,3 @@ def _linear_range(la, lb):
             hi = np.where(b < 0.0, np.minimum(hi, root), hi)
             lo = np.where(b > 0.0, np.maximum(lo, root), lo)
     return lo, hi
-
-
-def load_tire(path) -> TireParams:
-    """Read and validate a TMeasy parameter set from a TOML file.
-
-    Parameters
-    ----------
-    path : str or Path
-        TOML file in the layout of the module docstring.
-
-    Returns
-    -------
-    TireParams
-    """
-    return TireParams.from_schema(read_toml_schema(path, TireSchema), origin=str(path))
-
-
-def save_tire(params: TireParams, path) -> None:
-    """Write a parameter set as TOML (comments are not kept)."""
-    if not isinstance(params, TireParams):
-        raise ValueError("params: a TireParams is required")
-    dump_toml(params.to_dict(), path)
-
-
-def _tire_files() -> dict:
-    root = resources.files("yawkit").joinpath("data", "tires")
-    return {Path(p.name).stem: p for p in root.iterdir() if p.name.endswith(".toml")}
-
-
-def builtin_tires() -> list[str]:
-    """Names of the parameter sets shipped in ``yawkit/data/tires``."""
-    return sorted(_tire_files())
-
-
-def builtin_tire(name: str) -> TireParams:
-    """Load a shipped parameter set by name (see :func:`builtin_tires`)."""
-    files = _tire_files()
-    if name not in files:
-        raise ValueError(f"name: unknown built-in tire {name!r}; choose from {sorted(files)}")
-    with resources.as_file(files[name]) as path:
-        return load_tire(path)

@@ -6,9 +6,10 @@
   a :class:`SimResult` with a ``body`` table and a ``wheels`` WheelTrack.
 * :func:`wheel_tracks_from_motion` makes the WheelTrack of measured or
   imported body motion (eq. 27 of the reference paper, its Stage 1).
-* :func:`load_vehicle` / :func:`builtin_vehicle` read parameter sets;
-  a case file is read by :func:`yawkit.case_file.load_case` (orchestration:
-  the physics does no file I/O).
+* Parameter files are read by :func:`yawkit.parameters.load_vehicle` /
+  :func:`yawkit.parameters.builtin_vehicle` and a case file by
+  :func:`yawkit.case_file.load_case` (orchestration: the physics does no
+  file I/O).
 """
 
 from yawkit.vehicle.maneuver import (
@@ -26,11 +27,7 @@ from yawkit.vehicle.motion import wheel_tracks_from_motion
 from yawkit.vehicle.params import (
     WHEELS,
     VehicleParams,
-    builtin_vehicle,
-    builtin_vehicles,
-    load_vehicle,
     quasi_static_loads,
-    save_vehicle,
     steer_angles,
 )
 from yawkit.vehicle.result import BODY_COLUMNS, SimResult, wheel_slips
@@ -47,13 +44,9 @@ __all__ = [
     "TimeTable",
     "VehicleParams",
     "brake_torque",
-    "builtin_vehicle",
-    "builtin_vehicles",
     "constant_brake",
-    "load_vehicle",
     "quasi_static_loads",
     "ramp_steer",
-    "save_vehicle",
     "simulate",
     "steer_angles",
     "step_steer",

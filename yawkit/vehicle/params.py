@@ -1,4 +1,4 @@
-"""Vehicle parameter sets: a validated dataclass, TOML in/out, derived geometry.
+"""Vehicle parameter sets: a validated dataclass, its TOML layout, derived geometry.
 
 The body frame {A} is ISO 8855 (x forward, y left, z up) with its origin at the
 static centre of gravity of the whole vehicle at design ride height. Wheel
@@ -18,7 +18,11 @@ TOML layout (angles in degrees in the file, ``*_deg`` keys; radians inside)::
     [aero]         enabled, cd_area [m^2], air_density [kg/m^3]
 
 Files are validated by :class:`yawkit.contracts.schema.VehicleSchema` (units
-and ranges declared there; unknown keys refused with a "did you mean").
+and ranges declared there; unknown keys refused with a "did you mean"), and
+read and written by :mod:`yawkit.parameters` (orchestration: the physics does
+no file I/O); this module converts the validated layout
+(:func:`vehicle_from_schema`, :func:`vehicle_from_mapping`,
+:func:`vehicle_to_mapping`).
 
 The wheel loads define the mass and the position of the centre of gravity, so
 that the static wheel loads of the model are exactly those of the file (the
@@ -30,7 +34,6 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +41,6 @@ import numpy as np
 from yawkit.constants import WHEELS, G
 from yawkit.contracts.base import validate
 from yawkit.contracts.schema import VehicleSchema
-from yawkit.io.tomlio import dump_toml, read_toml_schema
 
 FRONT = np.array([True, True, False, False])
 LEFT = np.array([True, False, True, False])
@@ -362,37 +364,6 @@ def vehicle_to_mapping(params: VehicleParams) -> dict:
             table[key] = val
         out[section] = table
     return out
-
-
-def load_vehicle(path) -> VehicleParams:
-    """Read and validate a vehicle parameter set from a TOML file.
-
-    Parameters
-    ----------
-    path : str or Path
-        TOML file in the layout of this module's docstring.
-    """
-    return vehicle_from_schema(read_toml_schema(path, VehicleSchema), source=str(path))
-
-
-def save_vehicle(params: VehicleParams, path) -> None:
-    """Write a parameter set as TOML (comments are not kept)."""
-    dump_toml(vehicle_to_mapping(params), path)
-
-
-def builtin_vehicles() -> list[str]:
-    """Names of the parameter sets shipped in ``yawkit/data/vehicles``."""
-    folder = resources.files("yawkit") / "data" / "vehicles"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
-
-
-def builtin_vehicle(name: str = "vw_passat_b5_2003") -> VehicleParams:
-    """Load a shipped parameter set by name (see :func:`builtin_vehicles`)."""
-    names = builtin_vehicles()
-    if name not in names:
-        raise ValueError(f"vehicle {name!r}: not shipped; choose one of {names}")
-    with resources.as_file(resources.files("yawkit") / "data" / "vehicles" / f"{name}.toml") as p:
-        return load_vehicle(p)
 
 
 # ---------------------------------------------------------------------------

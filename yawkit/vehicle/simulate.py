@@ -2,8 +2,8 @@
 
 Example::
 
-    from yawkit.vehicle import simulate, step_steer, builtin_vehicle
-    from yawkit.tire.params import load_tire
+    from yawkit.parameters import builtin_vehicle, load_tire
+    from yawkit.vehicle import simulate, step_steer
     run = simulate(builtin_vehicle(), load_tire("tire.toml"),
                    step_steer(53 / 3.6, 7.85), model="full")
     run.body, run.wheels          # DataFrames; run.to_csv("out")
