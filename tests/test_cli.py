@@ -123,3 +123,56 @@ def test_csf_polyline_with_nan_names_file(capsys, tmp_path):
     path.write_text("x,y\n0,0\n1,\n2,1\n")
     code, _, err = run(capsys, "csf", "--polyline", str(path), "--mu", "0.8")
     assert code == 2 and "bad.csv" in err and "row" in err
+
+
+@pytest.mark.parametrize(
+    ("T", "accepted"),
+    [(0.005, True), (0.031, True), (0.080, True), (0.0049, False), (0.081, False), (0.2, False)],
+)
+def test_tread_pitch_range_is_one_for_the_cli_and_the_schema(capsys, T, accepted):
+    # T = 5-80 mm of real tires, declared once (yawkit.constants) for the flag and the files
+    from yawkit.contracts.base import check_value
+    from yawkit.contracts.schema import MarkSchema
+
+    # a braking wheel at alpha = 10 deg, s_x = 0.5 (velocity triangle, paper Section 4):
+    # S/T = 1 / (cos(alpha) (1 - s_x)), theta = atan(tan(alpha) / s_x) - alpha, valid for any T
+    alpha, s_x = math.radians(10.0), 0.5
+    S = T / (math.cos(alpha) * (1.0 - s_x))
+    theta_deg = math.degrees(math.atan(math.tan(alpha) / s_x) - alpha)
+    argv = ["slip", "--tread-pitch", str(T), "--theta-deg", repr(theta_deg)]
+    try:
+        code = main([*argv, "--mark-pitch", repr(S)])
+    except SystemExit as exc:  # argparse refuses the flag
+        code = exc.code
+    err = capsys.readouterr().err
+    assert (code == 0) is accepted, err
+    if not accepted:
+        assert "--tread-pitch" in err and "5 to 80 mm" in err
+        with pytest.raises(ValueError, match="tread_pitch"):
+            check_value(MarkSchema, "tread_pitch", T, "tread_pitch")
+    else:
+        assert check_value(MarkSchema, "tread_pitch", T, "tread_pitch") == T
+
+
+def test_striation_pitch_may_exceed_the_tread_pitch_range(capsys):
+    # velocity triangle (paper Section 4): S/T = 1 / (cos(alpha) (1 - s_x)), tan(phi) =
+    # tan(alpha) / s_x, theta = phi - alpha; near lock-up S is several T, above 80 mm
+    alpha, s_x, T = math.radians(10.0), 0.8, 0.031
+    S = T / (math.cos(alpha) * (1.0 - s_x))
+    theta = math.atan(math.tan(alpha) / s_x) - alpha
+    assert S > 0.08
+    code, out, err = run(
+        capsys,
+        "slip",
+        "--theta-deg",
+        repr(math.degrees(theta)),
+        "--mark-pitch",
+        repr(S),
+        "--tread-pitch",
+        repr(T),
+        "--json",
+    )
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["alpha_deg"] == pytest.approx(10.0, abs=1e-6)
+    assert d["s_x"] == pytest.approx(s_x, abs=1e-6)

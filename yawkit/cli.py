@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from yawkit import __version__
-from yawkit.constants import KMH, G
+from yawkit.constants import KMH, STRIATION_PITCH_RANGE_M, TREAD_PITCH_RANGE_M, G
 
 
 class UsageError(Exception):
@@ -71,15 +71,15 @@ def _declared(model_name: str, key: str, name: str) -> Callable[[str], float]:
     return check
 
 
-def _pitch(name: str) -> Callable[[str], float]:
-    """A pitch in metres; 32.65 (millimetres) gets a clear one-line error."""
+def _pitch(name: str, limits: tuple[float, float] = TREAD_PITCH_RANGE_M) -> Callable[[str], float]:
+    """A pitch in metres within ``limits``; 32.65 (millimetres) gets a clear one-line error."""
     parse = _finite(name)
 
     def check(text: str) -> float:
         from yawkit.slip import check_pitch_metres
 
         try:
-            return check_pitch_metres(parse(text), name)
+            return check_pitch_metres(parse(text), name, limits)
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -181,7 +181,7 @@ def _add_slip(sub) -> None:
     )
     p.add_argument(
         "--mark-pitch",
-        type=_pitch("--mark-pitch"),
+        type=_pitch("--mark-pitch", STRIATION_PITCH_RANGE_M),
         required=True,
         help="striation pitch S along the mark [m]",
     )

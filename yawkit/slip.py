@@ -47,6 +47,8 @@ from typing import Literal
 import numpy as np
 import pandas as pd
 
+from yawkit.constants import TREAD_PITCH_RANGE_M
+
 Branch = Literal["braking", "driving"]
 BRANCHES: tuple[str, ...] = ("braking", "driving")
 
@@ -896,12 +898,9 @@ def sensitivity_summary(
     return pd.DataFrame(rows)
 
 
-#: Plausible tread and striation pitches [m]: passenger-car and truck shoulder
-#: blocks are about 15-60 mm long; anything from 1 m up is surely millimetres.
-PITCH_RANGE_M = (0.005, 0.2)
-
-
-def check_pitch_metres(value: float, name: str = "T") -> float:
+def check_pitch_metres(
+    value: float, name: str = "T", limits: tuple[float, float] = TREAD_PITCH_RANGE_M
+) -> float:
     """Refuse a pitch that cannot be in metres (e.g. 32.65 for a 32.65 mm pitch).
 
     Parameters
@@ -910,11 +909,15 @@ def check_pitch_metres(value: float, name: str = "T") -> float:
         The pitch as given [m].
     name : str
         The input's name, for the message (a flag or a key).
+    limits : (float, float)
+        The plausible range [m]: :data:`yawkit.constants.TREAD_PITCH_RANGE_M` for a
+        tread pitch T (the default), :data:`yawkit.constants.STRIATION_PITCH_RANGE_M`
+        for a striation pitch S.
 
     Returns
     -------
     float
-        ``value``, when it lies within :data:`PITCH_RANGE_M`.
+        ``value``, when it lies within ``limits``.
 
     Raises
     ------
@@ -923,7 +926,7 @@ def check_pitch_metres(value: float, name: str = "T") -> float:
         the value in metres to give instead), else the plausible range.
     """
     v = float(value)
-    lo, hi = PITCH_RANGE_M
+    lo, hi = limits
     if not np.isfinite(v) or v <= 0:
         raise ValueError(f"{name} = {value!r}: a pitch must be a positive number of metres")
     if v >= 1.0:
@@ -933,6 +936,7 @@ def check_pitch_metres(value: float, name: str = "T") -> float:
         )
     if not lo <= v <= hi:
         raise ValueError(
-            f"{name} = {v:g} m is not a plausible pitch: expected {lo:g} to {hi:g} m (5 to 200 mm)"
+            f"{name} = {v:g} m is not a plausible pitch: expected {lo:g} to {hi:g} m "
+            f"({lo * 1e3:g} to {hi * 1e3:g} mm)"
         )
     return v

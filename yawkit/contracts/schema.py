@@ -23,7 +23,7 @@ from typing import Annotated, Literal
 
 from pydantic import BeforeValidator, Field, field_validator, model_validator
 
-from yawkit.constants import KMH, WHEELS
+from yawkit.constants import KMH, TREAD_PITCH_RANGE_M, WHEELS
 from yawkit.contracts.base import StrictModel
 from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
 
@@ -39,8 +39,8 @@ TORQUE_MAX = 2.0e4
 T_END_MAX = 120.0
 #: Most output samples t_end / dt_out of one run (x4 rows in the WheelTrack).
 MAX_OUTPUT_SAMPLES = 200_000
-#: Tread shoulder block pitch T: the range of real tires [m].
-PITCH_MIN, PITCH_MAX = 0.005, 0.080
+#: Tread shoulder block pitch T: the range of real tires [m] (one declaration, in constants).
+PITCH_MIN, PITCH_MAX = TREAD_PITCH_RANGE_M
 #: Most tread blocks round a tire.
 N_BLOCKS_MAX = 500
 
