@@ -1,0 +1,274 @@
+"""The forward model of a reconstruction: a parameter vector in, the evidence it predicts out.
+
+One evaluation simulates the maneuver (:func:`yawkit.vehicle.simulate`,
+normally on the fast model), and reads from the WheelTrack, at the measured
+stations of every mark:
+
+* the path offset of the wheel's contact point from the measured centreline
+  (positive toward the outside of the curve);
+* the striation angle theta and pitch S the wheel prints there, by the print
+  kinematics of DESIGN.md (:func:`yawkit.marks.deposition.printed_theta_S`:
+  phi from the slips, theta = phi - alpha, S = T_imprint sin phi / sin theta),
+  without depositing every block;
+* the time at which the wheel passes the first station (the mark's start
+  time) and the along-path gap between that station and the point where the
+  simulated wheel begins to mark (eq. 18, or a locked wheel);
+
+and, from the body motion, the rest position and heading and the closest
+approach to each pass point.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from yawkit.contracts.reconstruct import EvidenceSpec
+from yawkit.reconstruct.params import ParameterSpace, maneuver_from_vector
+
+#: longitudinal slip above which a wheel counts as locked and prints a skid mark
+S_X_LOCKED = 0.95
+#: integrator steps allowed per output interval of a candidate run
+MAX_STEPS = 400
+
+
+def marking(deposit, s_x) -> np.ndarray:
+    """Where a wheel leaves a mark: eq. (18) of the reference paper, or locked.
+
+    ``deposit`` is eq. (18), |F_y| >= p% mu F_z (the ``deposit`` column of
+    :func:`yawkit.marks.deposition.printed_theta_S`); a locked wheel
+    (s_x >= 0.95) prints a skid mark whatever eq. (18) says.
+    """
+    with np.errstate(invalid="ignore"):
+        return np.asarray(deposit, bool) | (np.asarray(s_x, float) >= S_X_LOCKED)
+
+
+@dataclass(frozen=True)
+class MarkEvidence:
+    """One measured mark, thinned to the stations the likelihood uses.
+
+    Attributes
+    ----------
+    wheel : str
+    xy : (N, 2) ndarray
+        Stations in travel order, in {I} [m].
+    theta, theta_sd : (N,) ndarray
+        Measured striation angle and its SD [rad]; NaN where not measured.
+    S, S_sd : (N,) ndarray
+        Measured striation pitch and its SD [m]; NaN where not measured.
+    turn : {"left", "right"}
+    tread_pitch : float
+        T measured on the tire [m].
+    tread_pitch_sd : float
+        Its SD [m].
+    """
+
+    wheel: str
+    xy: np.ndarray
+    theta: np.ndarray
+    theta_sd: np.ndarray
+    S: np.ndarray
+    S_sd: np.ndarray
+    turn: str
+    tread_pitch: float
+    tread_pitch_sd: float = 0.0
+
+    @property
+    def n(self) -> int:
+        return len(self.xy)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Everything one forward evaluation needs (picklable for the workers).
+
+    Attributes
+    ----------
+    vehicle, tire
+        Vehicle and tire parameters; at every evaluation the tire is
+        re-referenced to the vector's mu at each wheel's static load
+        (:func:`yawkit.vehicle._tires.road_tires`, ``mu_kind``).
+    marks : tuple of MarkEvidence
+    evidence : EvidenceSpec
+    space : ParameterSpace
+    p_percent : float
+        p% of eq. (18).
+    scales : dict of str -> float
+        Model-discrepancy factors on the SDs of each evidence type
+        (``theta, S, path, start, rest, pass``); 1 when absent.
+    mu_kind : {"peak", "sliding"}
+        What the case's mu is (DESIGN.md "Friction").
+    kinematics : {"consistent", "paper"}
+        Print kinematics of the marks (as the case's ``[deposition]``).
+    """
+
+    vehicle: object
+    tire: object
+    marks: tuple
+    evidence: EvidenceSpec
+    space: ParameterSpace
+    p_percent: float
+    scales: dict = field(default_factory=dict)
+    mu_kind: str = "peak"
+    kinematics: str = "consistent"
+
+    def with_scales(self, scales: dict) -> Problem:
+        from dataclasses import replace
+
+        return replace(self, scales=dict(scales))
+
+
+@dataclass
+class Prediction:
+    """What one parameter vector predicts (see the module docstring).
+
+    ``marks`` maps each wheel to a dict of (N,) arrays ``t, s_path, offset,
+    theta, S, sx, marking`` at the stations, and the floats ``start_gap`` [m] and
+    ``t_start`` [s]; ``body`` is the simulated body table.
+    """
+
+    ok: bool
+    reason: str
+    marks: dict
+    body: object = None
+    wheels: object = None
+    maneuver: object = None
+    rest: tuple | None = None
+    pass_dist: np.ndarray | None = None
+
+
+def simulate_vector(problem: Problem, x, model: str = "fast", dt_out: float | None = None):
+    """Simulate the maneuver of a parameter vector; returns (maneuver, SimResult).
+
+    As :func:`yawkit.vehicle.simulate`, with a cap of :data:`MAX_STEPS`
+    integrator steps per output interval: a candidate of the search that
+    makes the model that stiff (a wheel chattering at lock) fails fast
+    instead of stalling the search.
+    """
+    from yawkit.vehicle._integrate import integrate
+    from yawkit.vehicle.result import SimResult
+    from yawkit.vehicle.simulate import make_model, model_tables
+
+    man = maneuver_from_vector(problem.space, x)
+    dt = problem.space.spec.dt_s if dt_out is None else dt_out
+    from yawkit.vehicle._tires import road_tires
+
+    # mu is what the analyst measured: each wheel reaches it at its static load
+    tires = road_tires(problem.vehicle, problem.tire, man.mu, problem.mu_kind)
+    mdl = make_model(problem.vehicle, tires, man, model)
+    t, Y, stats = integrate(
+        mdl.f_batch,
+        mdl.initial_state(),
+        man.t_end,
+        dt,
+        mdl.at_rest,
+        atol=mdl.tolerances(),
+        max_steps=MAX_STEPS,
+        tcrit=man.knots(),
+        f_single=getattr(mdl, "rhs1", None),
+        label=f"reconstruct ({model})",
+    )
+    body, wheels = model_tables(mdl, t, Y, mdl.tires.r0, man.mu)
+    return man, SimResult(body, wheels, model, stats, {"maneuver": man.name})
+
+
+def tread_of(tire):
+    """The :class:`~yawkit.marks.tread.Tread` of a tire file (radius, stiffness, width, pitches)."""
+    from yawkit.marks.tread import Tread
+
+    return Tread(tire.r0, tire.c_R, tire.width, np.asarray(tire.pitches, float))
+
+
+def _printed(problem: Problem, wheels, pitch_scale: float, t_min: float) -> dict:
+    """Per wheel: the WheelTrack arrays and the theta, S, mask it prints (t >= t_min)."""
+    from yawkit.marks.deposition import printed_theta_S
+
+    tire = problem.tire
+    T = float(np.mean(tire.pitches)) * pitch_scale
+    pr = printed_theta_S(wheels, T, tread_of(tire), problem.kinematics, problem.p_percent)
+    out = {}
+    for mark in problem.marks:
+        sel = (wheels["wheel"] == mark.wheel).to_numpy() & (wheels["t"].to_numpy() >= t_min)
+        psel = (pr["wheel"] == mark.wheel).to_numpy() & (pr["t"].to_numpy() >= t_min)
+        w = {k: wheels.loc[sel, k].to_numpy(float) for k in ("t", "xQ", "yQ", "sx")}
+        # S scales with the mark's own T against the tire's mean pitch
+        ratio = mark.tread_pitch / float(np.mean(tire.pitches))
+        w["theta"] = pr.loc[psel, "theta"].to_numpy(float)
+        w["S"] = pr.loc[psel, "S"].to_numpy(float) * ratio
+        w["mask"] = marking(pr.loc[psel, "deposit"].to_numpy(bool), w["sx"])
+        out[mark.wheel] = w
+    return out
+
+
+def predict_mark(w: dict, mark: MarkEvidence) -> dict:
+    """The evidence one wheel's simulated track predicts at a mark's stations."""
+    from yawkit.marks.compare import project_onto_polyline
+
+    path = np.column_stack([w["xQ"], w["yQ"]])
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    s_path = np.concatenate([[0.0], np.cumsum(seg)])
+    keep = np.concatenate([[True], seg > 1e-9])  # the car may stop: drop repeats
+    path, s_path = path[keep], s_path[keep]
+    t = w["t"][keep]
+    s_proj, off = project_onto_polyline(path, s_path, mark.xy)
+    # beyond an end of the simulated path: the distance to that end
+    beyond = ~np.isfinite(s_proj)
+    if np.any(beyond):
+        d0 = np.hypot(*(mark.xy[beyond] - path[0]).T)
+        d1 = np.hypot(*(mark.xy[beyond] - path[-1]).T)
+        off[beyond] = np.minimum(d0, d1)
+        s_proj[beyond] = np.where(d0 < d1, 0.0, s_path[-1])
+    sign = -1.0 if mark.turn == "left" else 1.0  # positive toward the outside
+    ts = np.interp(s_proj, s_path, t)
+    th, S_all, mk = w["theta"][keep], w["S"][keep], w["mask"][keep]
+    ok = np.isfinite(th)
+    theta = np.interp(ts, t[ok], th[ok]) if ok.sum() >= 2 else np.full(len(ts), np.nan)
+    okS = np.isfinite(S_all)
+    S = np.interp(ts, t[okS], S_all[okS]) if okS.sum() >= 2 else np.full(len(ts), np.nan)
+    sx = np.interp(ts, t, w["sx"][keep])
+    idx = np.clip(np.searchsorted(t, ts), 0, len(t) - 1)
+    # along-path gap from where the simulated wheel begins to mark to the first station
+    first = np.flatnonzero(mk)
+    gap = (s_path[first[0]] - float(s_proj[0])) if len(first) else math.nan
+    return {
+        "t": ts,
+        "s_path": s_proj,
+        "offset": sign * off,
+        "theta": theta,
+        "S": S,
+        "sx": sx,
+        "marking": mk[idx],
+        "start_gap": float(gap),
+        "t_start": float(ts[0]),
+    }
+
+
+def predict(problem: Problem, x, model: str = "fast", dt_out: float | None = None) -> Prediction:
+    """Simulate a parameter vector and read the evidence it predicts.
+
+    Never raises for a vector inside the bounds: a run that fails returns
+    ``ok=False`` with the reason.
+    """
+    x = np.asarray(x, float)
+    try:
+        man, run = simulate_vector(problem, x, model, dt_out)
+    except (ValueError, RuntimeError, ArithmeticError) as exc:
+        return Prediction(False, f"simulation failed: {exc}", {})
+    lead = problem.space.spec.lead_s
+    pitch_scale = float(x[problem.space.index("pitch_scale")])
+    marks = {}
+    printed = _printed(problem, run.wheels, pitch_scale, lead - 0.05)
+    for mark in problem.marks:
+        w = printed[mark.wheel]
+        if len(w["t"]) < 3:
+            return Prediction(False, f"the run ends before the {mark.wheel} mark", {})
+        marks[mark.wheel] = predict_mark(w, mark)
+    body = run.body
+    rest = (float(body.x.iloc[-1]), float(body.y.iloc[-1]), float(body.yaw.iloc[-1]))
+    pd_ = None
+    if problem.evidence.pass_points:
+        bx, by = body.x.to_numpy(), body.y.to_numpy()
+        pd_ = np.array([np.min(np.hypot(bx - p.x, by - p.y)) for p in problem.evidence.pass_points])
+    return Prediction(True, "", marks, body, run.wheels, man, rest, pd_)
