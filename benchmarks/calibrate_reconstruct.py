@@ -47,11 +47,11 @@ def _spec_kw(quick: bool) -> dict:
 
 def run_case(i: int, seed: int, quick: bool) -> dict:
     from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
+    from yawkit.parameters import builtin_tire, builtin_tires, builtin_vehicle
     from yawkit.reconstruct import ReconstructionError, make_problem, reconstruct
     from yawkit.reconstruct.forward import tread_of
     from yawkit.reconstruct.synthetic import KINDS, random_truth, synthesise_marks, thin
-    from yawkit.tire.params import builtin_tire, builtin_tires
-    from yawkit.vehicle import builtin_vehicle, simulate
+    from yawkit.vehicle import simulate
     from yawkit.vehicle._tires import road_tires
 
     rng = np.random.default_rng([seed, i])

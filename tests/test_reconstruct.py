@@ -15,13 +15,13 @@ pytest.importorskip("cma")
 pytest.importorskip("emcee")
 
 from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
+from yawkit.parameters import builtin_tire, builtin_tires, builtin_vehicle
 from yawkit.reconstruct import make_problem, predict
 from yawkit.reconstruct.fit import log_posterior, polish, sample_posterior
 from yawkit.reconstruct.forward import tread_of
 from yawkit.reconstruct.params import vector_from_truth
 from yawkit.reconstruct.synthetic import synthesise_marks, thin
-from yawkit.tire.params import builtin_tire, builtin_tires
-from yawkit.vehicle import builtin_vehicle, simulate
+from yawkit.vehicle import simulate
 from yawkit.vehicle._tires import road_tires
 from yawkit.vehicle.maneuver import Maneuver, TimeTable
 

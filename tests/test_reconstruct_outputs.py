@@ -10,14 +10,14 @@ import pytest
 
 from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
 from yawkit.io.reconstruction import JSON_KEYS, write_reconstruction
+from yawkit.parameters import builtin_tire, builtin_tires, builtin_vehicle
 from yawkit.reconstruct import make_problem, predict, summarise
 from yawkit.reconstruct.fit import Posterior, derived
 from yawkit.reconstruct.forward import tread_of
 from yawkit.reconstruct.params import vector_from_truth
 from yawkit.reconstruct.run import Reconstruction
 from yawkit.reconstruct.synthetic import synthesise_marks, thin
-from yawkit.tire.params import builtin_tire, builtin_tires
-from yawkit.vehicle import builtin_vehicle, simulate
+from yawkit.vehicle import simulate
 from yawkit.vehicle.maneuver import step_steer
 
 

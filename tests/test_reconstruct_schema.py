@@ -60,8 +60,8 @@ def test_evidence_reads_rest_and_pass_points():
 
 
 def test_vector_places_the_car_at_the_anchor_at_the_steering_onset():
-    from yawkit.tire.params import builtin_tire, builtin_tires
-    from yawkit.vehicle import builtin_vehicle, simulate
+    from yawkit.parameters import builtin_tire, builtin_tires, builtin_vehicle
+    from yawkit.vehicle import simulate
 
     spec = ReconstructSpec(duration_s=1.0, steer_knots_s=[0.5], torque_knots_s=[0.0])
     anchor = Anchor(500.0, 200.0, math.radians(30.0))
