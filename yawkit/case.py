@@ -154,7 +154,11 @@ def imprint_scales(vehicle, tire, kinematics: str = "consistent") -> dict[str, f
 
 
 def invert_marks(
-    measured: dict, cf: CaseFile, tread_pitch: float, scales: dict[str, float] | None = None
+    measured: dict,
+    cf: CaseFile,
+    tread_pitch: float,
+    scales: dict[str, float] | None = None,
+    mc_samples: int = 2000,
 ):
     """Step 2: slips per station from the measured theta and S (eqs. 9-12).
 
@@ -167,6 +171,9 @@ def invert_marks(
         T [m] for marks that give none.
     scales : dict of str -> float, optional
         Imprint pitch / T per wheel (:func:`imprint_scales`); 1 when omitted.
+    mc_samples : int
+        Monte Carlo samples per station (0: first-order SDs only, as a live
+        view that only shows medians needs).
 
     Returns
     -------
@@ -190,6 +197,7 @@ def invert_marks(
             "auto",
             imprint_scale,
             t.reason.to_numpy(),
+            mc_samples=mc_samples,
         )
         out[m.wheel] = pd.concat([t, slips], axis=1)
     return out
@@ -483,9 +491,12 @@ class CaseAnalysis:
 
     def slips(self) -> dict:
         T = self.tread_pitch
+        # keyed by the T each mark uses: a mark's own T wins, so a pitch slider that
+        # only changes the simulated tread does not invert the marks again
+        key = tuple(m.tread_pitch_or(T) for m in self.file.marks)
         return self._cached(
             "invert",
-            (T,),
+            key,
             lambda: invert_marks(self.measurements(), self.file, T, self.imprint_scales),
         )
 

@@ -108,11 +108,13 @@ def slips_at_pitch(case, tread_pitch: float) -> dict:
 
     cf = case.file
     marks = tuple(dataclasses.replace(m, tread_pitch=float(tread_pitch)) for m in cf.marks)
+    # the live view shows medians: first-order SDs, no Monte Carlo
     return invert_marks(
         case.measurements(),
         dataclasses.replace(cf, marks=marks),
         float(tread_pitch),
         case.imprint_scales,
+        mc_samples=0,
     )
 
 
