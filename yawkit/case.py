@@ -68,15 +68,34 @@ def _quiet(_msg: str) -> None:
 # ---------------------------------------------------------------------------
 
 
-def load_georef(cf: CaseFile):
-    """The photo's georeference: its world file or its two scale points."""
-    from yawkit.io.georef import read_scale_points, read_world_file
+#: longest side of the photo shown in figures [px]; larger photos are shown by an overview
+OVERVIEW_PX = 8000
 
-    return read_world_file(cf.world) if cf.world is not None else read_scale_points(cf.scale_points)
+
+def load_georef(cf: CaseFile):
+    """The photo's georeference: its world file, its two scale points or the GeoTIFF's own."""
+    from yawkit.io.georef import read_scale_points, read_world_file
+    from yawkit.io.raster import open_raster
+
+    if cf.world is not None:
+        return read_world_file(cf.world)
+    if cf.scale_points is not None:
+        return read_scale_points(cf.scale_points)
+    with open_raster(cf.image) as src:
+        if src.georef is None:
+            raise ValueError(f"{cf.image}: no embedded georeference; give a world file")
+        return src.georef
 
 
 def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict:
     """Step 1: measure every mark of the case (no inversion yet).
+
+    Parameters
+    ----------
+    cf : CaseFile
+    image : RasterSource or ndarray, optional
+        The photo; by default it is opened as a raster source, so that only
+        the windows round the marks are read.
 
     Returns
     -------
@@ -84,38 +103,56 @@ def measure_marks(cf: CaseFile, image=None, progress: Progress = _quiet) -> dict
         Keyed by wheel id.
     """
     from yawkit.imaging.measure import measure
-    from yawkit.io.images import read_image
+    from yawkit.io.centerlines import read_centerline
+    from yawkit.io.raster import open_raster
 
     georef = load_georef(cf)
-    img = read_image(cf.image) if image is None else image
+    img = open_raster(cf.image) if image is None else image
     out = {}
-    for m in cf.marks:
-        progress(f"measuring the {m.wheel} mark ({m.centerline.name})")
-        out[m.wheel] = measure(
-            img,
-            georef,
-            m.centerline,
-            turn=m.turn,
-            step=m.step,
-            pixels=m.pixels,
-            reverse=bool(getattr(m, "reverse", False)),  # the mark's ``reverse = true``
-        )
+    try:
+        for m in cf.marks:
+            progress(f"measuring the {m.wheel} mark ({m.centerline.name})")
+            pts = read_centerline(m.centerline, m.pixels, crs=cf.crs, wheel=m.wheel)
+            out[m.wheel] = measure(
+                img,
+                georef,
+                pts,
+                turn=m.turn,
+                step=m.step,
+                pixels=m.pixels,
+                reverse=m.reverse,
+                centerline_name=str(m.centerline),
+            )
+    finally:
+        if image is None:
+            img.close()
     return out
 
 
-def imprint_scales(vehicle, tire) -> dict[str, float]:
+def imprint_scales(vehicle, tire, kinematics: str = "consistent") -> dict[str, float]:
     """Imprint pitch / T per wheel at the static wheel load (see :mod:`yawkit.slip`).
 
-    r_eff/r0 from eqs. (15), (17), (19), (20) with the tire's r0 and c_R and
-    the static load of each wheel; the load transfer of a yaw changes it by
-    well under 1 %.
+    The pitch the deposition prints with (:func:`yawkit.marks.imprint_scale`):
+    with the ``"consistent"`` kinematics r_d / r0, Rill's dynamic radius
+    r_d = r0 - dz/3 from the tire model's own radial law at the static load
+    (as the vehicle models roll); with ``"paper"`` r_eff / r0 from
+    eqs. (15), (17), (19), (20) with the tire's c_R. The load transfer of a
+    hard yaw moves it: on the sample step steer the printed pitch of the loaded
+    outer front wheel (1.6 F_z,static) is 1.2 % shorter, that of the unloaded
+    inner one 1.5 % longer (with the outer shoulder's 1 + d_y kappa on the
+    mark's curvature, left out here), which near free rolling moves alpha by
+    degrees (:func:`yawkit.marks.printed_theta_S` gives it per time step).
     """
     from yawkit.marks import imprint_scale
+    from yawkit.tire.params import pack_tires
+    from yawkit.tire.tmeasy import static_deflection
     from yawkit.vehicle.params import quasi_static_loads
 
     loads = quasi_static_loads(vehicle, 0.0, 0.0)
+    rd = tire.r0 - static_deflection(pack_tires([tire] * 4), loads) / 3.0  # eq. Rill r_d
     return {
-        w: float(imprint_scale(fz, tire.r0, tire.c_R)) for w, fz in zip(WHEELS, loads, strict=True)
+        w: float(imprint_scale(fz, tire.r0, tire.c_R, kinematics, rd=r))
+        for w, fz, r in zip(WHEELS, loads, rd, strict=True)
     }
 
 
@@ -282,12 +319,24 @@ def _speed_row(est) -> dict:
 
 
 def simulate_case(sim_case, settings: Settings, model: str, progress: Progress = _quiet):
-    """Step 4: simulate the case's maneuver with the slider's mu and v0."""
+    """Step 4: simulate the case's maneuver with the slider's mu and v0.
+
+    The mu is what the analyst measured ([road] mu, of the kind ``mu_kind``):
+    the tire is re-referenced per wheel so that it reaches that mu at the
+    wheel's static load (:func:`yawkit.tire.road.scale_to_road`).
+    """
     from yawkit.vehicle import simulate
+    from yawkit.vehicle._tires import road_tires
 
     man = dataclasses.replace(sim_case.maneuver, v0=settings.v0, mu=settings.mu)
-    progress(f"simulating ({model} model, v0 = {settings.v0 * KMH:.1f} km/h, mu = {settings.mu:g})")
-    return simulate(sim_case.vehicle, sim_case.tire, man, model, sim_case.dt_out)
+    kind = getattr(sim_case, "mu_kind", "peak")
+    progress(
+        f"simulating ({model} model, v0 = {settings.v0 * KMH:.1f} km/h, "
+        f"{kind} mu = {settings.mu:g})"
+    )
+    # the case's mu is what the analyst measured: each wheel reaches it at its static load
+    tires = road_tires(sim_case.vehicle, sim_case.tire, settings.mu, kind)
+    return simulate(sim_case.vehicle, tires, man, model, sim_case.dt_out)
 
 
 def case_tread(tire, settings: Settings):
@@ -302,11 +351,23 @@ def case_tread(tire, settings: Settings):
     )
 
 
-def deposit_case(sim, tread, settings: Settings):
-    """Step 5: deposit the striated marks of the simulated run (Section 5)."""
+def deposit_case(sim, tread, settings: Settings, kinematics: str = "consistent", track=None):
+    """Step 5: deposit the striated marks of the simulated run (Section 5).
+
+    ``kinematics`` is the case's ``[deposition] kinematics`` (``"consistent"``
+    or the paper's literal eq. 22, ``"paper"``; see :func:`yawkit.marks.deposit_marks`).
+    ``track`` is ``prepare_track(sim.wheels)`` when the caller keeps it: a
+    slider that moves only the pitch or p% then skips validating the
+    WheelTrack again.
+    """
     from yawkit.marks import deposit_marks
 
-    return deposit_marks(sim.wheels, tread, p_percent=settings.p_percent)
+    return deposit_marks(
+        sim.wheels if track is None else track,
+        tread,
+        p_percent=settings.p_percent,
+        kinematics=kinematics,
+    )
 
 
 def compare_marks(inverted: dict, measured: dict, markset) -> tuple[dict, pd.DataFrame]:
@@ -365,8 +426,10 @@ class CaseAnalysis:
             v0=self.file.maneuver.v0,
         )
         self.default_tread_pitch = float(np.mean(tire.pitches))
-        # fixed by the vehicle and tire of the case: computed once
-        self.imprint_scales = imprint_scales(self.file.vehicle, tire)
+        #: print kinematics of the deposition ([deposition] kinematics)
+        self.kinematics = self.file.kinematics
+        # fixed by the vehicle, the tire and the kinematics of the case: computed once
+        self.imprint_scales = imprint_scales(self.file.vehicle, tire, self.kinematics)
         self._memo: dict[str, tuple[object, object]] = {}
 
     # -- settings --------------------------------------------------------
@@ -389,23 +452,37 @@ class CaseAnalysis:
         return value
 
     # -- steps -----------------------------------------------------------
-    def image(self):
-        from yawkit.io.images import read_image
+    def raster(self):
+        """The photo opened by windows (:class:`yawkit.io.raster.RasterSource`)."""
+        from yawkit.io.raster import open_raster
 
-        return self._cached("image", (), lambda: read_image(self.file.image, grey=False))
+        return self._cached("raster", (), lambda: open_raster(self.file.image))
+
+    def overview(self):
+        """(image, georef) of the photo for figures: whole up to OVERVIEW_PX, decimated beyond."""
+
+        def run():
+            img, k = self.raster().overview(OVERVIEW_PX, grey=False)
+            return img, self.georef().decimated(k)
+
+        return self._cached("overview", (), run)
+
+    def image(self):
+        """The photo as shown in figures (BGR; an overview of a large photo)."""
+        return self.overview()[0]
 
     def georef(self):
         return self._cached("georef", (), lambda: load_georef(self.file))
 
+    @property
+    def crs(self) -> str | None:
+        """The photo's CRS ("EPSG:nnnn" or WKT), None when unknown."""
+        return self.file.crs
+
     def measurements(self) -> dict:
-        import cv2
-
-        def run():
-            img = self.image()
-            grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY) if img.ndim == 3 else img
-            return measure_marks(self.file, grey, self.progress)
-
-        return self._cached("measure", (), run)
+        return self._cached(
+            "measure", (), lambda: measure_marks(self.file, self.raster(), self.progress)
+        )
 
     def slips(self) -> dict:
         T = self.tread_pitch
@@ -447,7 +524,12 @@ class CaseAnalysis:
             self.progress(
                 f"depositing marks (p% = {s.p_percent:g}, T = {self.tread_pitch * 1e3:.1f} mm)"
             )
-            return deposit_case(self.simulation(), case_tread(self.sim_case.tire, s), s)
+            sim = self.simulation()
+            track = self._cached("track", (s.mu, s.v0), lambda: prepare_track(sim.wheels))
+            tread = case_tread(self.sim_case.tire, s)
+            return deposit_case(sim, tread, s, self.kinematics, track)
+
+        from yawkit.marks.deposition import prepare_track
 
         return self._cached("deposit", key, run)
 
@@ -466,7 +548,7 @@ class CaseAnalysis:
         ov = self._memo.get("overlay", (None, None))[1]
         if ov is None:
             kwargs.setdefault("view", "photo")
-            ov = MarkOverlay(self.image(), self.georef(), ms, **kwargs)
+            ov = MarkOverlay(*self.overview(), ms, **kwargs)
             self._memo["overlay"] = (id(ms), ov)
         elif self._memo["overlay"][0] != id(ms):
             ov.set_markset(ms)
@@ -481,3 +563,124 @@ class CaseAnalysis:
         self.simulation()
         self.markset()
         self.comparison()
+
+
+# ---------------------------------------------------------------------------
+# The reconstruction (issue 12): evidence from the measured marks, the map
+# function from the caller (serial or dask.distributed, see yawkit.cli)
+# ---------------------------------------------------------------------------
+
+
+def reconstruction_problem(case: CaseAnalysis, spec=None, evidence=None):
+    """The reconstruction problem of a case: its measured marks as evidence.
+
+    Parameters
+    ----------
+    case : CaseAnalysis
+    spec, evidence : ReconstructSpec, EvidenceSpec, optional
+        Default: the case file's ``[reconstruct]`` and ``[evidence]`` tables
+        (their defaults when the case has none).
+    """
+    from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
+    from yawkit.reconstruct import make_problem, mark_evidence
+
+    cf = case.file
+    spec = spec or cf.reconstruct or ReconstructSpec()
+    evidence = evidence or cf.evidence or EvidenceSpec()
+    measured = case.measurements()
+    marks = []
+    for m in cf.marks:
+        res = measured[m.wheel]
+        marks.append(
+            mark_evidence(
+                res.table,
+                m.wheel,
+                res.turn,
+                m.tread_pitch_or(case.default_tread_pitch),
+                m.tread_pitch_sd,
+                spec.station_step_m,
+            )
+        )
+    return make_problem(
+        cf.vehicle,
+        cf.tire,
+        marks,
+        spec,
+        evidence,
+        cf.mu,
+        cf.mu_sd,
+        cf.p_percent,
+        cf.mu_kind,
+        cf.kinematics,
+    )
+
+
+def reconstruct_case(case: CaseAnalysis, map_fn=None, seed: int = 0, progress=None, **kw):
+    """Reconstruct the maneuver of a case (see :func:`yawkit.reconstruct.reconstruct`)."""
+    from yawkit.reconstruct import reconstruct, serial_map
+
+    problem = reconstruction_problem(case)
+    return reconstruct(problem, map_fn or serial_map, seed, progress or (lambda *a: None), **kw)
+
+
+class dask_map:
+    """A map function over a dask.distributed client (results in input order).
+
+    Parameters
+    ----------
+    client : distributed.Client
+    """
+
+    def __init__(self, client):
+        self.client = client
+
+    def __call__(self, fn, items: list) -> list:
+        futures = self.client.map(fn, items, pure=False)
+        return self.client.gather(futures)
+
+
+class evaluation_map:
+    """Context manager giving the reconstruction's map function.
+
+    ``workers`` <= 1 and no ``scheduler``: the serial map. Otherwise a
+    dask.distributed ``LocalCluster`` of ``workers`` single-threaded
+    processes, or the cluster at ``scheduler`` (``tcp://HOST:8786``).
+    Model evaluations are deterministic and every random draw happens in
+    the caller, so the result does not depend on the choice.
+    """
+
+    def __init__(self, workers: int = 1, scheduler: str | None = None):
+        self.workers = int(workers)
+        self.scheduler = scheduler
+        self._client = self._cluster = None
+
+    def __enter__(self):
+        from yawkit.reconstruct import serial_map
+
+        if self.scheduler is None and self.workers <= 1:
+            return serial_map
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise ImportError(
+                "--workers/--scheduler need dask.distributed: pip install 'yawkit[reconstruct]'"
+            ) from None
+        if self.scheduler is not None:
+            self._client = Client(self.scheduler)
+        else:
+            self._cluster = LocalCluster(
+                n_workers=self.workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=40,
+            )
+            self._client = Client(self._cluster)
+        return dask_map(self._client)
+
+    def __exit__(self, *exc):
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        return False

@@ -55,6 +55,22 @@ def _nonneg(name: str) -> Callable[[str], float]:
     return check
 
 
+def _declared(model_name: str, key: str, name: str) -> Callable[[str], float]:
+    """A flag with the type and range its key has in the schema (yawkit.contracts.schema)."""
+    parse = _finite(name)
+
+    def check(text: str) -> float:
+        from yawkit.contracts import schema
+        from yawkit.contracts.base import check_value
+
+        try:
+            return check_value(getattr(schema, model_name), key, parse(text), name)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc).removeprefix(f"{name}: ")) from None
+
+    return check
+
+
 def _pitch(name: str) -> Callable[[str], float]:
     """A pitch in metres; 32.65 (millimetres) gets a clear one-line error."""
     parse = _finite(name)
@@ -86,7 +102,8 @@ def _emit(result: dict, as_json: bool, lines: Sequence[str]) -> None:
     if as_json:
         print(json.dumps({k: _json_value(v) for k, v in result.items()}, indent=2))
     else:
-        print("\n".join(lines))
+        # a file name with an undecodable byte must not break the print
+        print(_printable("\n".join(lines)))
 
 
 def _pm(value, sd, fmt: str) -> str:
@@ -187,7 +204,7 @@ def _add_slip(sub) -> None:
         "--imprint-scale",
         type=_finite("--imprint-scale"),
         default=1.0,
-        help="imprint pitch / T = r_eff/r0, about 0.96 (default 1: the paper's eq. 11)",
+        help="imprint pitch / T = r_d/r0, about 0.98 (default 1: the paper's eq. 11)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_slip)
@@ -297,7 +314,12 @@ def _add_csf(sub) -> None:
         type=_finite("--middle-ordinate"),
         help="middle ordinate M [m] (with --chord)",
     )
-    p.add_argument("--mu", type=_finite("--mu"), required=True, help="friction coefficient [-]")
+    p.add_argument(
+        "--mu",
+        type=_declared("RoadSchema", "mu", "--mu"),
+        required=True,
+        help="friction coefficient [-]",
+    )
     p.add_argument("--g", type=_finite("--g"), default=G, help=f"gravity [m/s^2] ({G})")
     p.add_argument("--sd-chord", type=_nonneg("--sd-chord"), default=0.0)
     p.add_argument("--sd-middle-ordinate", type=_nonneg("--sd-middle-ordinate"), default=0.0)
@@ -339,11 +361,16 @@ def _run_csf(args) -> None:
             from yawkit.io.tables import read_xy_csv
 
             pts = read_xy_csv(args.polyline)
-            est = csf.speed_from_polyline(
-                pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
-            )
-            if args.fit_start == 0.0:  # the speed at the start of the mark, honest interval
-                start = csf.speed_at_mark_start(pts, args.mu, args.sd_mu, args.fit_chord, g=args.g)
+            try:
+                est = csf.speed_from_polyline(
+                    pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
+                )
+                if args.fit_start == 0.0:  # the speed at the start of the mark, honest interval
+                    start = csf.speed_at_mark_start(
+                        pts, args.mu, args.sd_mu, args.fit_chord, g=args.g
+                    )
+            except ValueError as exc:
+                raise ValueError(f"{args.polyline}: {exc}") from None
     except (ValueError, OSError) as exc:
         raise UsageError(str(exc)) from None
     out = est.to_dict()
@@ -378,7 +405,7 @@ def _add_marks(sub) -> None:
             "Run the striated yaw mark model of Wach & Zebala 2021 (Section 5, eqs. 13-26) "
             "on a WheelTrack CSV and write DIR/marks.dxf (layers STRIATIONS_FR, BORDER_FR, ...; "
             "metres in the plan frame) and DIR/striations.csv (wheel, stripe, k, t, x, y); "
-            "with --photo and --world also DIR/overlay.png."
+            "with --photo (a GeoTIFF, or an image with --world) also DIR/overlay.png."
         ),
     )
     p.add_argument("wheels", help="WheelTrack CSV (e.g. wheels.csv of yawkit simulate)")
@@ -389,20 +416,22 @@ def _add_marks(sub) -> None:
     )
     p.add_argument(
         "--p-percent",
-        type=_finite("--p-percent"),
+        type=_declared("DepositionSchema", "p_percent", "--p-percent"),
         default=95.0,
         help="mark where |Fy| >= p%% of mu Fz (eq. 18) [%%] (95)",
     )
     p.add_argument(
         "--mu",
-        type=_nonneg("--mu"),
+        type=_declared("RoadSchema", "mu", "--mu"),
         default=None,
         help="friction coefficient for eq. (18) [-] (default: the WheelTrack's mu column)",
     )
     p.add_argument("--out", required=True, help="output folder (created if missing)")
     _add_overwrite(p)
     p.add_argument("--photo", help="orthophoto of the real marks, for DIR/overlay.png")
-    p.add_argument("--world", help="world file of --photo (.jgw, .pgw, .tfw, .wld)")
+    p.add_argument(
+        "--world", help="world file of --photo (.jgw, .pgw, .tfw, .wld); none for a GeoTIFF"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_marks)
 
@@ -414,8 +443,8 @@ def _run_marks(args) -> None:
     from yawkit.io.tomlio import load_toml
     from yawkit.marks import deposit_marks, tread_from_mapping
 
-    if (args.photo is None) != (args.world is None):
-        raise UsageError("--photo and --world go together")
+    if args.world is not None and args.photo is None:
+        raise UsageError("--world goes with --photo")
     final = Path(args.out) if args.out else None
     with Outputs([args.wheels, args.tire, args.photo, args.world], args.overwrite) as outs:
         out = outs.folder(args.out, "--out")
@@ -423,11 +452,16 @@ def _run_marks(args) -> None:
         track = read_wheeltrack_csv(args.wheels)
         image = georef = None
         if args.photo is not None:  # read before anything is written
+            from yawkit.case import OVERVIEW_PX
             from yawkit.io.georef import read_world_file
-            from yawkit.io.images import read_image
+            from yawkit.io.raster import open_raster
 
-            georef = read_world_file(args.world)
-            image = read_image(args.photo, grey=False)
+            with open_raster(args.photo) as src:  # a large photo is shown by its overview
+                if args.world is None and src.georef is None:
+                    raise UsageError(f"{args.photo}: no embedded georeference: give --world")
+                georef = read_world_file(args.world) if args.world else src.georef
+                image, k = src.overview(OVERVIEW_PX)
+            georef = georef.decimated(k)
         marks = deposit_marks(track, tread, p_percent=args.p_percent, mu=args.mu)
         files = [write_markset_dxf(marks, out / "marks.dxf")]
         files.append(write_striations_csv(marks, out / "striations.csv"))
@@ -464,8 +498,10 @@ def _add_simulate(sub) -> None:
         help="simulate a case (vehicle on TMeasy tires) and write body.csv and wheels.csv",
         description=(
             "Run the full 3D vehicle model (or the fast planar one) on the maneuver of a "
-            "case file and write DIR/body.csv (body motion, SI units and radians) and "
-            "DIR/wheels.csv (the WheelTrack for the mark model)."
+            "case file and write DIR/body.csv (body motion, SI units and radians), "
+            "DIR/wheels.csv (the WheelTrack for the mark model) and DIR/trajectory.csv "
+            "(the CG path for PC-Crash or Virtual CRASH: t_s, x_m, y_m, heading_deg, "
+            "speed_km_h, yaw_rate_deg_s, ...; see yawkit.io.trajectory)."
         ),
     )
     p.add_argument("case", help="case TOML file with [vehicle], [tire], [maneuver], [road]")
@@ -477,8 +513,9 @@ def _add_simulate(sub) -> None:
 
 
 def _run_simulate(args) -> None:
+    from yawkit.case_file import run_case
     from yawkit.io.output import Outputs, case_inputs
-    from yawkit.vehicle.simulate import run_case
+    from yawkit.io.trajectory import write_trajectory_csv
 
     final = Path(args.out) if args.out else None
     with (
@@ -488,7 +525,9 @@ def _run_simulate(args) -> None:
         out = outs.folder(args.out, "--out")
         run = run_case(args.case, args.model, progress=bar)
         body_csv, wheels_csv = run.to_csv(out)
+        traj_csv = write_trajectory_csv(run.body, out / "trajectory.csv")
     body_csv, wheels_csv = final / body_csv.name, final / wheels_csv.name
+    traj_csv = final / traj_csv.name
     s = run.summary()
     out = {
         "model": s["model"],
@@ -502,6 +541,7 @@ def _run_simulate(args) -> None:
         "final_speed": s["final_speed"],
         "body_csv": str(body_csv),
         "wheels_csv": str(wheels_csv),
+        "trajectory_csv": str(traj_csv),
     }
     end = "yaw at rest" if s["at_rest"] else "yaw at t_end"
     lines = [
@@ -511,6 +551,7 @@ def _run_simulate(args) -> None:
         f"travel distance  {s['travel_distance']:.2f} m",
         f"duration         {s['duration']:.3f} s",
         f"wrote            {body_csv}, {wheels_csv}",
+        f"                 {traj_csv} (CG path for PC-Crash / Virtual CRASH)",
     ]
     _emit(out, args.json, lines)
 
@@ -541,6 +582,11 @@ def _add_dashboard(sub) -> None:
 
 def _run_dashboard(args) -> None:
     from yawkit import dashboard
+    from yawkit.io.output import Outputs, case_inputs
+
+    # the report button writes there later: refuse a bad folder now, not in the browser
+    out = "yawkit-report" if args.out is None else args.out
+    Outputs(case_inputs(args.case)).check_folder(out, "--out")
 
     try:
         code = dashboard.serve(
@@ -573,8 +619,12 @@ def _add_measure(sub) -> None:
             "that cannot be measured stay with NaN and a reason."
         ),
     )
-    p.add_argument("image", help="orthophoto (JPEG, PNG or TIFF; EXIF orientation ignored)")
-    geo = p.add_mutually_exclusive_group(required=True)
+    p.add_argument(
+        "image",
+        help="orthophoto: a GeoTIFF (its georeference and CRS are used), or JPEG/PNG/TIFF "
+        "with --world or --scale-points (EXIF orientation ignored)",
+    )
+    geo = p.add_mutually_exclusive_group()
     geo.add_argument("--world", help="world file (.jgw/.pgw/.tfw/.wld)")
     geo.add_argument(
         "--scale-points", help="CSV col,row,distance_m: two image points a known distance apart"
@@ -582,8 +632,10 @@ def _add_measure(sub) -> None:
     p.add_argument(
         "--centerline",
         required=True,
-        help="CSV of x,y world points [m] along the mark in the direction of travel",
+        help="the mark's clicked centreline in the direction of travel: CSV x,y [m] "
+        "(or col,row with --pixels; ',' or ';' separated), GeoJSON LineString or DXF polyline",
     )
+    p.add_argument("--layer", help="DXF layer of the centreline polyline")
     p.add_argument(
         "--pixels", action="store_true", help="the centreline CSV holds pixel col,row instead"
     )
@@ -618,7 +670,12 @@ def _add_measure(sub) -> None:
         action="store_true",
         help="the centreline's points run against the direction of travel: reverse them",
     )
-    p.add_argument("--step", type=_finite("--step"), default=0.1, help="station step [m] (0.1)")
+    p.add_argument(
+        "--step",
+        type=_declared("MarkSchema", "step", "--step"),
+        default=0.1,
+        help="station step [m] (0.1)",
+    )
     p.add_argument("--out", required=True, help="result CSV, one row per station")
     p.add_argument("--plot", help="write a diagnostic figure (PNG/PDF/SVG)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -627,8 +684,10 @@ def _add_measure(sub) -> None:
 
 def _run_measure(args) -> None:
     from yawkit.imaging.measure import measure
+    from yawkit.io.centerlines import read_centerline
     from yawkit.io.georef import read_scale_points, read_world_file
     from yawkit.io.output import Outputs
+    from yawkit.io.raster import FORMAT_NAMES, open_raster
 
     if args.step <= 0:
         raise UsageError(f"--step must be positive, got {args.step}")
@@ -638,14 +697,24 @@ def _run_measure(args) -> None:
     with Outputs(inputs) as outs, _Progress("measure", not args.json) as bar:
         out_tmp = outs.file(args.out, "--out")
         plot_tmp = outs.file(args.plot, "--plot") if args.plot is not None else None
+        src = open_raster(args.image)
         if args.world is not None:
             geo = read_world_file(args.world)
-        else:
+        elif args.scale_points is not None:
             geo = read_scale_points(args.scale_points)
+        elif src.georef is not None:
+            geo = src.georef
+        else:
+            raise UsageError(
+                f"{args.image}: a {FORMAT_NAMES[src.kind]} image without an embedded "
+                "georeference: give --world or --scale-points"
+            )
+        # read here for the CRS check and the DXF layer; measure sees the points
+        pts = read_centerline(args.centerline, args.pixels, crs=src.crs, layer=args.layer)
         res = measure(
-            args.image,
+            src,
             geo,
-            args.centerline,
+            pts,
             turn=args.turn,
             tread_pitch=args.tread_pitch,
             tread_pitch_sd=args.sd_tread_pitch,
@@ -655,7 +724,9 @@ def _run_measure(args) -> None:
             pixels=args.pixels,
             reverse=args.reverse,
             progress=bar,
+            centerline_name=args.centerline,
         )
+        src.close()
         tb = res.table
         if not (tb["reason"] == "").any():
             counts = tb["reason"].value_counts()
@@ -687,6 +758,7 @@ def _run_measure(args) -> None:
         "turn": res.turn,
         "turn_inferred": res.turn_inferred,
         "reversed": bool(args.reverse),
+        "crs": src.crs,
         "theta_deg_median": float(m["theta_deg"].median()) if len(m) else math.nan,
         "S_median": float(m["S_m"].median()) if len(m) else math.nan,
         "theta_sd_deg_median": float(m["theta_sd_deg"].median()) if len(m) else math.nan,
@@ -704,6 +776,8 @@ def _run_measure(args) -> None:
         out["not_inverted_reason"] = str(failed.mode().iloc[0]) if len(failed) else ""
     turn_note = " (inferred from the curvature)" if res.turn_inferred else ""
     lines = [
+        f"photo          {args.image} ({res.georef.pixel_size * 1e3:.2f} mm/px, "
+        f"CRS {src.crs or 'not stated'})",
         f"mark           {fit.curve.length:.2f} m long, {1000 * fit.width:.0f} mm wide, "
         f"radius {out['mean_radius']:.1f} m, turn {res.turn}{turn_note}",
         f"stations       {len(m)} of {len(tb)} measured ({100 * out['coverage']:.0f} %)",
@@ -748,8 +822,9 @@ def _add_report(sub) -> None:
         description=(
             "Measure every mark of the case, invert to slips, estimate the critical speed, "
             "simulate, deposit the striated marks, overlay them on the photo and compare. "
-            "Writes DIR/report.html, DIR/report.pdf, DIR/marks.dxf, DIR/measurements.csv "
-            "and DIR/simulation/*.csv."
+            "Writes DIR/report.html, DIR/report.pdf, DIR/marks.dxf (CAD plan), "
+            "DIR/measurements.csv, DIR/gis/yawkit.gpkg and DIR/gis/*.geojson (GIS layers in "
+            "the photo's CRS) and DIR/simulation/*.csv (with trajectory.csv)."
         ),
     )
     p.add_argument("case", help="case TOML file")
@@ -786,10 +861,11 @@ def _run_report(args) -> None:
         files = write_case_report(case, out)
     files = {k: final / Path(v).relative_to(out) for k, v in files.items()}
     if args.json:
-        print(json.dumps({k: str(v) for k, v in files.items()}, indent=2))
+        print(json.dumps({**{k: str(v) for k, v in files.items()}, "crs": case.crs}, indent=2))
     else:
         for kind, path in files.items():
             print(f"{kind:22s} {path}")
+        print(f"{'CRS':22s} {case.crs or 'none given (a local frame in metres)'}")
 
 
 def _run_demo(args) -> None:
@@ -799,8 +875,190 @@ def _run_demo(args) -> None:
     _run_report(args)
 
 
+# ---------------------------------------------------------------------------
+# yawkit init
+# ---------------------------------------------------------------------------
+
+
+def _add_init(sub) -> None:
+    p = sub.add_parser(
+        "init",
+        help="start a case: a commented case.toml for an orthophoto, ready for the clicks",
+        description=(
+            "Write DIR/case.toml with the photo's georeference (a GeoTIFF's own, a world "
+            "file beside it, --world or --scale-points) and CRS, one [[marks]] table per "
+            "wheel naming the centreline file to click, and copies of the vehicle and tire "
+            "files as DIR/vehicle.toml and DIR/tire.toml. The photo is referenced, not copied."
+        ),
+    )
+    p.add_argument("dir", help="case folder (created)")
+    p.add_argument("--photo", required=True, help="orthophoto (GeoTIFF, or JPEG/PNG/TIFF)")
+    geo = p.add_mutually_exclusive_group()
+    geo.add_argument("--world", help="world file of a photo without its own georeference")
+    geo.add_argument("--scale-points", help="CSV col,row,distance_m (two points)")
+    p.add_argument("--vehicle", help="vehicle TOML, or a built-in name (vw_passat_b5_2003)")
+    p.add_argument("--tire", help="tire TOML, or a built-in name (firestone_firehawk_195_65_r15)")
+    p.add_argument("--wheels", default="FL,FR,RL,RR", help="wheels with marks (FL,FR,RL,RR)")
+    p.add_argument("--id", help="case id (default: the folder name)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing case.toml")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_run_init)
+
+
+def _run_init(args) -> None:
+    from yawkit.io.case_file import WHEELS
+    from yawkit.io.case_init import write_case_template
+    from yawkit.io.output import Outputs
+
+    wheels = tuple(w.strip().upper() for w in args.wheels.split(",") if w.strip())
+    bad = [w for w in wheels if w not in WHEELS]
+    if bad or not wheels:
+        raise UsageError(f"--wheels: give some of {','.join(WHEELS)}, got {args.wheels!r}")
+    # the files init writes: never an input (with --force), never through a link
+    guard = Outputs([args.photo, args.world, args.scale_points, args.vehicle, args.tire])
+    folder = Path(args.dir)
+    if not str(args.dir).strip():
+        raise UsageError("DIR: an empty path is not a folder; give the case folder")
+    if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
+        raise UsageError(f"DIR {args.dir}: is a symbolic link or a file; give a folder")
+    for name in ("case.toml", "vehicle.toml", "tire.toml"):
+        guard.check_file(folder / name, "DIR")
+    try:
+        case = write_case_template(
+            args.dir,
+            args.photo,
+            vehicle=args.vehicle,
+            tire=args.tire,
+            world=args.world,
+            scale_points=args.scale_points,
+            wheels=wheels,
+            case_id=args.id,
+            force=args.force,
+        )
+    except (ValueError, OSError) as exc:
+        raise UsageError(str(exc)) from None
+    clicks = [str(case.parent / f"centerline_{w}.csv") for w in wheels]
+    out = {"case": str(case), "centerlines_to_click": clicks}
+    lines = [f"wrote {case}", "click the centrelines into:", *(f"  {c}" for c in clicks)]
+    _emit(out, args.json, lines)
+
+
+# ---------------------------------------------------------------------------
+# yawkit reconstruct
+# ---------------------------------------------------------------------------
+
+
+def _add_reconstruct(sub) -> None:
+    p = sub.add_parser(
+        "reconstruct",
+        help="fit the maneuver to the marks: the speed at their start with a 95 %% interval",
+        description=(
+            "Fit initial speed and pose, steering and axle torques (with mu and the tread "
+            "pitch as nuisances) to the measured marks and the [evidence] table: CMA-ES "
+            "search on the fast model, least-squares polish, emcee posterior. Writes "
+            "DIR/reconstruction.json, DIR/fitted_case.toml (+ fitted_inputs.csv), "
+            "DIR/residuals.csv and figures (marks.png, profiles.png, posterior.png)."
+        ),
+    )
+    p.add_argument("case", help="case TOML file (optional [reconstruct] and [evidence] tables)")
+    p.add_argument("--out", required=True, help="output folder (created if missing)")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        help="posterior samples kept (walkers x steps after burn-in; default from the case)",
+    )
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=1, help="dask LocalCluster workers (1: serial)")
+    g.add_argument("--scheduler", default=None, help="an existing dask scheduler, tcp://HOST:8786")
+    p.add_argument("--seed", type=int, default=0, help="random seed (results reproducible)")
+    _add_overwrite(p)
+    p.set_defaults(func=_run_reconstruct)
+
+
+def _tqdm_progress():
+    from tqdm import tqdm
+
+    bars: dict = {}
+
+    def show(stage: str, done: int, total: int) -> None:
+        bar = bars.get(stage)
+        if bar is None:
+            bar = bars[stage] = tqdm(
+                total=total, desc=stage, unit="run", file=sys.stderr, leave=True
+            )
+        bar.total = total
+        bar.n = min(done, total)
+        bar.refresh()
+        if done >= total:
+            bar.close()
+
+    return show
+
+
+def _run_reconstruct(args) -> None:
+    import math as _m
+    from pathlib import Path
+
+    from yawkit.case import CaseAnalysis, evaluation_map, reconstruction_problem
+    from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
+    from yawkit.io.output import Outputs, case_inputs
+
+    if args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    try:
+        # the output folder is checked before the long run, and filled only on success
+        with Outputs(case_inputs(args.case), args.overwrite) as outs:
+            out = outs.folder(args.out, "--out")
+            case = CaseAnalysis(args.case)
+            spec = case.file.reconstruct or ReconstructSpec()
+            evidence = case.file.evidence or EvidenceSpec()
+            if args.samples is not None:
+                if args.samples < spec.walkers:
+                    raise UsageError(f"--samples must be at least the {spec.walkers} walkers")
+                steps = spec.burn + _m.ceil(args.samples / spec.walkers)
+                spec = spec.model_validate(spec.model_dump() | {"steps": steps})
+            problem = reconstruction_problem(case, spec, evidence)
+            csf = case.critical_speed()
+            csf_speed = float(np.nanmedian(csf["speed_m_s"])) if len(csf) else math.nan
+            from yawkit.reconstruct import reconstruct
+
+            with evaluation_map(args.workers, args.scheduler) as map_fn:
+                rec = reconstruct(problem, map_fn, args.seed, _tqdm_progress())
+            from yawkit.io.reconstruct_figures import write_figures
+            from yawkit.io.reconstruction import result_object, write_reconstruction
+
+            files = write_reconstruction(rec, out, case.file.raw, Path(args.case), csf_speed)
+            files |= write_figures(rec, out, case.image(), case.georef(), csf_speed)
+        files = {k: Path(args.out) / p.name for k, p in files.items()}
+    except (ValueError, OSError, ImportError) as exc:
+        raise UsageError(str(exc)) from None
+    obj = result_object(rec, csf_speed)
+    if args.json:
+        print(json.dumps(obj, indent=2))
+        return
+    lo, hi = obj["v0_ci95_m_s"]
+    lines = [
+        f"initial speed     {obj['v0_km_h']:.1f} km/h"
+        f"  (95 % interval {lo * 3.6:.1f}-{hi * 3.6:.1f})",
+        f"critical speed    {csf_speed * 3.6:.1f} km/h (eq. 1, median of the marks)",
+        f"road mu           {obj['mu']:.3f}",
+    ]
+    for w, m in obj["marks"].items():
+        a, b = m["speed_ci95_m_s"]
+        lines.append(
+            f"{w} mark start     {m['speed_m_s'] * 3.6:.1f} km/h ({a * 3.6:.1f}-{b * 3.6:.1f}), "
+            f"{m['verdict']} (p = {m['verdict_probability']:.2f})"
+        )
+    lines.append(f"{obj['n_simulations']} simulations in {obj['wall_s']:.0f} s")
+    lines += [f"{k:18s}{v}" for k, v in files.items()]
+    print("\n".join(lines))
+
+
 COMMANDS = [
     _add_demo,
+    _add_init,
     _add_report,
     _add_slip,
     _add_csf,
@@ -808,6 +1066,7 @@ COMMANDS = [
     _add_simulate,
     _add_dashboard,
     _add_measure,
+    _add_reconstruct,
 ]
 
 
@@ -821,10 +1080,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _printable(text: str) -> str:
+    """Text any stream can print: undecodable bytes of a file name as escapes."""
+    return str(text).encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def _one_line(text: str) -> str:
     """A message as one printable line (a file name may hold undecodable bytes)."""
-    line = " ".join(str(text).split())
-    return line.encode("utf-8", "backslashreplace").decode("utf-8")
+    return _printable(" ".join(str(text).split()))
 
 
 def _run(args) -> None:
@@ -846,7 +1109,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``yawkit`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", UserWarning)
+        # every warning is recorded, never raised; UserWarnings are shown afterwards
+        warnings.simplefilter("always")
         try:
             _run(args)
             code = 0

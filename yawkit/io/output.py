@@ -105,12 +105,9 @@ class Outputs:
         self._targets.append(path)
 
     # -- registration ------------------------------------------------------
-    def file(self, path, flag: str = "--out") -> Path:
-        """Register an output file; return the temporary path to write it to.
-
-        The temporary file sits in the target's folder and keeps its suffix
-        (so a figure writer still picks the format from it).
-        """
+    def check_file(self, path, flag: str = "--out") -> Path:
+        """The checks of :meth:`file` without writing anything: not empty, not a
+        symbolic link, not a folder, not an input. Returns the path."""
         path = _check_path_text(path, flag)
         if path.is_symlink():
             raise OutputError(
@@ -119,6 +116,15 @@ class Outputs:
         if path.is_dir():
             raise OutputError(f"{flag} {path}: is a folder; give a file name")
         self._check_target(path, flag)
+        return path
+
+    def file(self, path, flag: str = "--out") -> Path:
+        """Register an output file; return the temporary path to write it to.
+
+        The temporary file sits in the target's folder and keeps its suffix
+        (so a figure writer still picks the format from it).
+        """
+        path = self.check_file(path, flag)
         parent = path.absolute().parent
         if not parent.is_dir():
             raise OutputError(f"{flag} {path}: the folder {parent} does not exist")
@@ -126,6 +132,36 @@ class Outputs:
         os.close(fd)
         self._files.append((Path(tmp), path, flag))
         return Path(tmp)
+
+    def check_folder(self, path, flag: str = "--out") -> Path:
+        """The checks of :meth:`folder` without writing anything (e.g. before a long run).
+
+        Returns the folder as a Path; raises :class:`OutputError`.
+        """
+        path = _check_path_text(path, flag)
+        if path.is_symlink():
+            raise OutputError(
+                f"{flag} {path}: is a symbolic link; yawkit does not write through links"
+            )
+        if path.exists() and not path.is_dir():
+            raise OutputError(f"{flag} {path}: exists and is not a folder")
+        self._check_target(path, flag)
+        if path.is_dir():
+            for p in path.rglob("*"):  # rglob does not descend into linked folders
+                if p.is_symlink():
+                    raise OutputError(
+                        f"{flag} {path}: holds a symbolic link ({p.relative_to(path)}); yawkit "
+                        "does not write through links: remove it or choose a new folder"
+                    )
+        if path.is_dir() and not self.overwrite:
+            theirs = [p.name for p in path.iterdir() if p.name != MARKER]
+            if theirs and not (path / MARKER).is_file():
+                raise OutputError(
+                    f"{flag} {path}: folder is not empty and was not made by yawkit "
+                    f"(holds {theirs[0]!r}{' ...' if len(theirs) > 1 else ''}); "
+                    "choose a new folder or give --overwrite"
+                )
+        return path
 
     def folder(self, path, flag: str = "--out") -> Path:
         """Register an output folder; return an empty staging folder to write into.
@@ -136,22 +172,7 @@ class Outputs:
             If ``path`` is empty, a file, a symbolic link, an input, or an
             existing non-empty folder yawkit did not make (without ``overwrite``).
         """
-        path = _check_path_text(path, flag)
-        if path.is_symlink():
-            raise OutputError(
-                f"{flag} {path}: is a symbolic link; yawkit does not write through links"
-            )
-        if path.exists() and not path.is_dir():
-            raise OutputError(f"{flag} {path}: exists and is not a folder")
-        self._check_target(path, flag)
-        if path.is_dir() and not self.overwrite:
-            theirs = [p.name for p in path.iterdir() if p.name != MARKER]
-            if theirs and not (path / MARKER).is_file():
-                raise OutputError(
-                    f"{flag} {path}: folder is not empty and was not made by yawkit "
-                    f"(holds {theirs[0]!r}{' ...' if len(theirs) > 1 else ''}); "
-                    "choose a new folder or give --overwrite"
-                )
+        path = self.check_folder(path, flag)
         staging = Path(tempfile.mkdtemp(prefix=f".{path.name or 'out'}{_TMP}",
                                         dir=_existing_ancestor(path)))  # fmt: skip
         self._folders.append((staging, path, flag))

@@ -29,10 +29,11 @@ METHOD = [
     "- theta (eq. 11), phi = alpha + theta (eq. 12), s_x = tan(alpha)/tan(phi) (eq. 9), "
     "s_y = s_x tan(phi) = tan(alpha) (eq. 10). s_x is 0 for a free-rolling wheel, "
     "positive when braking, 1 when locked and negative when driven. Uncertainties are "
-    "propagated to first order from those of theta, S and T. A block prints at the "
-    "loaded contact patch, so the imprint pitch is T r_eff/r0 with r_eff = r_s (cot a't - "
-    "cot a''t)/(a''t - a't) (eqs. 17, 19, 20, 22), taken at each wheel's static load; "
-    "T in eq. (11) is scaled by that factor (about 0.96).",
+    "propagated to first order from those of theta, S and T. A block prints while it "
+    "crosses the contact patch at the tire's dynamic rolling radius r_d = (2 r0 + r_s)/3 "
+    "(Rill), so the imprint pitch is T r_d/r0, taken at each wheel's static load; T in "
+    "eq. (11) is scaled by that factor (about 0.98; with the paper's literal eq. 22, "
+    "kinematics = paper, r_eff/r0 of about 0.96).",
     "Critical speed: v = sqrt(mu g r) (eq. 1), r from a least-squares circle fitted to "
     "the measured centreline over the stated chord from the start of the mark, times "
     "sqrt(mean sin theta) (the share of the sliding friction across the path) and "
@@ -122,16 +123,25 @@ def _median(values) -> float:
     return float(np.median(v)) if v.size else float("nan")
 
 
+def pattern_text(pattern) -> str:
+    """The simulated pitch sequence in words: "uniform" or its relative lengths."""
+    if not pattern:
+        return "uniform"
+    return "repeating " + " / ".join(f"{float(v):.2f}" for v in pattern) + " (relative to T)"
+
+
 def _inputs_table(case) -> pd.DataFrame:
     cf, s = case.file, case.settings
     sim = case.sim_case
     rows = [
         ("case file", cf.path.name),
         ("photo", f"{cf.image.name} ({case.georef().pixel_size * 1e3:.2f} mm/px)"),
-        ("georeference", (cf.world or cf.scale_points).name),
+        ("georeference", (cf.world or cf.scale_points or cf.image).name),
+        ("CRS", case.crs or "none given (a local frame in metres)"),
         ("vehicle", getattr(sim.vehicle, "name", "")),
         ("tire", f"{sim.tire.name} ({sim.tire.size})"),
         ("simulated tread pitch [mm]", f"{case.tread_pitch * 1e3:.2f}"),
+        ("simulated pitch pattern", pattern_text(s.pitch_pattern)),
         ("initial speed [km/h]", f"{s.v0 * KMH:.1f}"),
         ("road mu [-]", f"{s.mu:g} (SD {cf.mu_sd:g})"),
         ("p% of eq. (18)", f"{s.p_percent:g}"),
@@ -247,6 +257,7 @@ def build_case_report(case) -> ReportDoc:
         "mu": case.settings.mu,
         "v0_m_s": case.settings.v0,
         "tread_pitch_m": case.tread_pitch,
+        "pitch_pattern": pattern_text(case.settings.pitch_pattern),
         "model": cf.model,
     }
     repro = reproducibility_block(cf.input_files(), params)
@@ -298,7 +309,9 @@ def write_case_report(case, out_dir) -> dict[str, Path]:
     dict of str -> Path
         The files written, by kind.
     """
-    from yawkit.io.dxf import write_markset_dxf
+    from yawkit.io.dxf import vehicle_outline, write_case_dxf
+    from yawkit.io.gis import write_case_gis
+    from yawkit.io.trajectory import write_trajectory_csv
     from yawkit.report.html import write_html
     from yawkit.report.pdf import write_pdf
 
@@ -312,11 +325,22 @@ def write_case_report(case, out_dir) -> dict[str, Path]:
     files = {
         "report.html": write_html(doc, out / "report.html"),
         "report.pdf": write_pdf(doc, out / "report.pdf"),
-        "marks.dxf": write_markset_dxf(
-            case.markset(), out / "marks.dxf", date=case.file.meta.get("date")
+        "marks.dxf": write_case_dxf(
+            out / "marks.dxf",
+            case.markset(),
+            case.measurements(),
+            sim.body,
+            vehicle_outline(case.file.vehicle, case.file.tire),
+            photo=case.file.image,
+            georef=case.georef(),
+            photo_size=(case.raster().width, case.raster().height),
+            date=case.file.meta.get("date"),
         ),
     }
+    files.update({f"gis/{k}": v for k, v in write_case_gis(case, out / "gis").items()})
     files["measurements.csv"] = out / "measurements.csv"
     measurements.to_csv(files["measurements.csv"], index=False)
     files["simulation/body.csv"], files["simulation/wheels.csv"] = sim.to_csv(out / "simulation")
+    traj = write_trajectory_csv(sim.body, out / "simulation" / "trajectory.csv")
+    files["simulation/trajectory.csv"] = traj
     return files
