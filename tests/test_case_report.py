@@ -113,3 +113,53 @@ def test_first_page_states_the_speed_interval_and_the_inversion_counts(demo):
     html = (demo / "report.html").read_text()
     assert html.index("Findings") < html.index("Case inputs")
     assert "reason_text" in html and "Sensitivity of the RR mark to T" in html
+
+
+def test_report_order_inputs_and_numbered_figures(demo):
+    reader = pypdf.PdfReader(demo / "report.pdf")
+    text = " ".join(p.extract_text() for p in reader.pages).replace("\n", " ")
+    order = [
+        "Findings",
+        "Braking verdict",
+        "Measured inputs",
+        "Assumed inputs",
+        "Figure 1 — Measured and simulated yaw marks",
+        "Figure 2 —",
+        "Appendix: measured striations and slips per station",
+        "Stations of the FR mark",
+    ]
+    pos = [text.find(n) for n in order]
+    assert all(p >= 0 for p in pos), dict(zip(order, pos, strict=True))
+    assert pos == sorted(pos), dict(zip(order, pos, strict=True))
+    # the measured table names T with its SD and mu with its kind; the assumed the maneuver
+    for needle in ("tread pitch T FR [mm]", "peak, SD", "steering wheel to", "brake [N m]",
+                   "drive [N m]", "print kinematics", "p% of eq. (18)"):  # fmt: skip
+        assert needle in text, needle
+    # station tables in mm, figures referenced by number in the text
+    assert "S_mm" in text and "S_sd_mm" in text
+    assert "Figure 1 maps" in text
+
+
+def test_every_page_has_text_beyond_the_footer(demo):
+    reader = pypdf.PdfReader(demo / "report.pdf")
+    for i, page in enumerate(reader.pages):
+        lines = [ln.strip() for ln in page.extract_text().splitlines() if ln.strip()]
+        body = [ln for ln in lines if " - page " not in ln]
+        assert body, f"page {i + 1} is blank"
+
+
+def test_report_model_has_the_map_as_figure_1():
+    from yawkit.case import CaseAnalysis
+    from yawkit.report.case_report import build_case_report
+
+    doc = build_case_report(CaseAnalysis(samples.passat_step_steer()))
+    titles = [s.title for s in doc.sections]
+    assert titles[0] == "Findings" and titles[1] == "Inputs" and titles[-1].startswith("Appendix")
+    caps = [c for s in doc.sections for c, _ in s.figures]
+    assert caps[0].startswith("Figure 1 — Measured and simulated yaw marks")
+    assert [int(c.split()[1]) for c in caps] == list(range(1, len(caps) + 1))
+    fig1 = next(f for s in doc.sections for c, f in s.figures if c.startswith("Figure 1 "))
+    assert fig1.dpi >= 300
+    appendix = doc.sections[-1]
+    stations = [df for c, df in appendix.tables if c.startswith("Stations of")]
+    assert stations and all("S_mm" in df and "S_m" not in df for df in stations)

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from yawkit.constants import KMH
+from yawkit.constants import KMH, WHEELS
 from yawkit.report.document import ReportDoc, Section, reproducibility_block
 from yawkit.report.figures import profiles_figure, simulation_figure, slips_figure
 
@@ -101,7 +101,15 @@ def findings_section(case) -> Section:
             )
         if row.inverted < row.stations and row.main_reason:
             text += f". Most of the rest: {row.main_reason}"
-        paras.append(text + ".")
+        paras.append(text + f". Braking verdict: {verdict(row)}.")
+    cf = case.file
+    paras.append(
+        "Measured: the photo and its georeference, the centrelines of "
+        f"{len(cf.marks)} marks, the tread pitch T and the road mu "
+        f"({cf.mu_kind}); assumed: the vehicle and tire files, the maneuver of the simulation, "
+        "the model, p% and the print kinematics (the two input tables below). Figure 1 "
+        "maps the measured and the simulated marks over the photo."
+    )
     return Section(
         "Findings",
         paras,
@@ -130,29 +138,112 @@ def pattern_text(pattern) -> str:
     return "repeating " + " / ".join(f"{float(v):.2f}" for v in pattern) + " (relative to T)"
 
 
-def _inputs_table(case) -> pd.DataFrame:
-    cf, s = case.file, case.settings
-    sim = case.sim_case
+def _torques(values) -> str:
+    return ", ".join(f"{w} {float(v):g}" for w, v in zip(WHEELS, values, strict=True))
+
+
+def measured_inputs_table(case) -> pd.DataFrame:
+    """What was measured on site or on the photo: photo, georeference, CRS, marks, T, mu."""
+    cf = case.file
     rows = [
         ("case file", cf.path.name),
         ("photo", f"{cf.image.name} ({case.georef().pixel_size * 1e3:.2f} mm/px)"),
         ("georeference", (cf.world or cf.scale_points or cf.image).name),
         ("CRS", case.crs or "none given (a local frame in metres)"),
-        ("vehicle", getattr(sim.vehicle, "name", "")),
-        ("tire", f"{sim.tire.name} ({sim.tire.size})"),
-        ("simulated tread pitch [mm]", f"{case.tread_pitch * 1e3:.2f}"),
-        ("simulated pitch pattern", pattern_text(s.pitch_pattern)),
-        ("initial speed [km/h]", f"{s.v0 * KMH:.1f}"),
-        ("road mu [-]", f"{s.mu:g} (SD {cf.mu_sd:g})"),
-        ("p% of eq. (18)", f"{s.p_percent:g}"),
-        ("vehicle model", cf.model),
     ]
     for m in cf.marks:
         T = m.tread_pitch_or(case.tread_pitch)
+        own = "measured" if m.tread_pitch is not None else "the tire's mean pitch"
+        rows.append((f"centreline {m.wheel}", f"{m.centerline.name}, station step {m.step:g} m"))
         rows.append(
-            (f"mark {m.wheel}", f"{m.centerline.name}, T = {T * 1e3:.2f} mm, step {m.step:g} m")
+            (
+                f"tread pitch T {m.wheel} [mm]",
+                f"{T * 1e3:.2f} (SD {m.tread_pitch_sd * 1e3:.2f}; {own})",
+            )
         )
-    return pd.DataFrame(rows, columns=["input", "value"])
+    rows.append(
+        ("road mu [-]", f"{case.settings.mu:g} ({cf.mu_kind}, SD {cf.mu_sd:g})"),
+    )
+    return pd.DataFrame(rows, columns=["measured input", "value"])
+
+
+def assumed_inputs_table(case) -> pd.DataFrame:
+    """What was assumed: vehicle and tire files, the full maneuver, model, p%, kinematics."""
+    cf, s = case.file, case.settings
+    sim = case.sim_case
+    man = cf.schema.maneuver
+    src = cf.source
+    rows = [
+        ("vehicle", f"{src.vehicle_file.name} ({getattr(sim.vehicle, 'name', '')})"),
+        ("tire", f"{src.tire_file.name} ({sim.tire.name}, {sim.tire.size})"),
+        ("initial speed v0 [km/h]", f"{s.v0 * KMH:.1f}"),
+        (
+            "steer",
+            f"steering wheel to {man.steer_deg:g} deg (+ left) from t = {man.steer_start:g} s "
+            f"over {man.steer_ramp:g} s",
+        ),
+        (
+            "brake [N m]",
+            f"{_torques(man.brake)} from t = {man.brake_start:g} s, ramp {man.brake_ramp:g} s",
+        ),
+        ("drive [N m]", _torques(man.drive)),
+        ("maneuver table", src.maneuver_table.name if src.maneuver_table else "none"),
+        (
+            "start and end",
+            f"x0 = {man.x0:g} m, y0 = {man.y0:g} m, yaw0 = {man.yaw0_deg:g} deg; "
+            f"t_end = {man.t_end:g} s, output step {man.dt_out:g} s",
+        ),
+        ("vehicle model", cf.model),
+        ("p% of eq. (18)", f"{s.p_percent:g}"),
+        ("print kinematics", cf.kinematics),
+        ("simulated tread pitch [mm]", f"{case.tread_pitch * 1e3:.2f}"),
+        ("simulated pitch pattern", pattern_text(s.pitch_pattern)),
+    ]
+    return pd.DataFrame(rows, columns=["assumed input", "value"])
+
+
+def reading_units(df: pd.DataFrame) -> pd.DataFrame:
+    """A table in the units people read: S and T in mm, speeds in km/h, angles in degrees.
+
+    Columns ``S_*m``/``T_*m``/``tread_pitch*_m`` [m] become ``*_mm``; ``*_m_s``
+    [m/s] become ``*_km_h``; ``*_rad`` become ``*_deg``. Other columns are kept.
+    """
+    out = {}
+    for c in df.columns:
+        name = str(c)
+        if name.endswith("_m") and name.split("_")[0] in ("S", "T", "tread"):
+            out[name[:-2] + "_mm"] = df[c] * 1e3
+        elif name.endswith("_m_s"):
+            out[name[:-4] + "_km_h"] = df[c] * KMH
+        elif name.endswith("_rad"):
+            out[name[:-4] + "_deg"] = np.degrees(df[c])
+        else:
+            out[name] = df[c]
+    return pd.DataFrame(out, index=df.index)
+
+
+def number_figures(sections: list[Section]) -> dict[str, int]:
+    """Caption every figure "Figure N — caption" in order; return the numbers by caption."""
+    numbers = {}
+    for sec in sections:
+        captioned = []
+        for cap, fig in sec.figures:
+            numbers[cap] = len(numbers) + 1
+            captioned.append((f"Figure {numbers[cap]} — {cap}", fig))
+        sec.figures = captioned
+    return numbers
+
+
+def verdict(row) -> str:
+    """The braking verdict of one mark from the branches of its inverted stations."""
+    if not row.inverted:
+        return "no verdict (no station inverted)"
+    share = row.braking / row.inverted
+    if share >= 2 / 3:
+        return f"braking ({row.braking} of {row.inverted} inverted stations)"
+    if row.driving / row.inverted >= 2 / 3:
+        return f"driven, not braking ({row.driving} of {row.inverted} inverted stations)"
+    return f"no clear verdict ({row.braking} braking, {row.driving} driving)"
 
 
 def build_case_report(case) -> ReportDoc:
@@ -187,41 +278,41 @@ def build_case_report(case) -> ReportDoc:
     marks_summary = pd.DataFrame([{"wheel": w, **d} for w, d in markset.summary().items()]).rename(
         columns={"mark_length": "mark_length_m", "t_first": "t_first_s", "t_last": "t_last_s"}
     )
-    ov = case.overlay(closeups=_closeup_points(tables), closeup_size=1.5)
-    ov.draw()
     sensitivity = [
         (f"Sensitivity of the {w} mark to T (alpha and s_x medians)", d)
         for w, d in case.pitch_sensitivity().items()
     ]
+    figures = Section(
+        "Figures",
+        [
+            "Figure 1 maps the measured centrelines beside the simulated marks over the photo; "
+            "Figure 2 gives theta(s) and S(s), Figure 3 the slips inverted from them and "
+            "Figure 4 the simulated path. Axes of the profiles span the 2nd to 98th "
+            "percentile of the values; points beyond are marked at the axis edge."
+        ],
+        [],
+        [
+            ("Measured and simulated yaw marks over the photo, with close-ups", map_fig(case)),
+            ("theta(s) and S(s), measured and simulated", profiles_figure(tables)),
+            ("Slip angle and longitudinal slip from the marks", slips_figure(inverted)),
+            ("Vehicle path and wheel slips", simulation_figure(sim.body, sim.wheels)),
+        ],
+    )
     sections = [
         findings_section(case),
-        Section("Inputs", [], [("Case inputs", _inputs_table(case))]),
-        Section("Method", METHOD),
         Section(
-            "Measured striations and slips",
+            "Inputs",
+            [],
             [
-                "theta, S and the slips inverted from them per station, with standard "
-                "uncertainties (SD). NaN marks a station that could not be measured or "
-                "inverted; reason (measurement) and slip_reason are codes, reason_text says "
-                "it in words, with the branch of eq. (11) and whether the other branch also "
-                "fits (ambiguous). alpha_sd_deg is the first-order SD widened to the Monte "
-                "Carlo SD with the SD of T where that is larger; alpha_lo95/hi95 are the Monte "
-                "Carlo 95 % bounds, in which samples may change branch. ill_conditioned: T -+ 3 "
-                "% (or -+ its SD) flips the branch or moves alpha by more than 5 deg.",
-                "The sensitivity tables give, for each mark, the median alpha and s_x and the "
-                "stations inverted with T at its value, -+ its SD and -+ 3 %. Near free rolling "
-                "a few per cent in T can move alpha by degrees or turn braking into driving.",
-            ],
-            [
-                ("Summary per mark (medians over measured stations)", summary),
-                *sensitivity,
-                *measured,
-            ],
-            [
-                ("theta(s) and S(s), measured and simulated", profiles_figure(tables)),
-                ("Slip angle and longitudinal slip from the marks", slips_figure(inverted)),
+                ("Measured inputs", measured_inputs_table(case)),
+                (
+                    "Assumed inputs (the simulation's vehicle, tire and maneuver)",
+                    assumed_inputs_table(case),
+                ),
             ],
         ),
+        figures,
+        Section("Method", METHOD),
         Section(
             "Critical speed",
             [
@@ -235,23 +326,42 @@ def build_case_report(case) -> ReportDoc:
         ),
         Section(
             "Simulation and simulated marks",
-            [sim_summary_text(sim)],
+            [sim_summary_text(sim) + " The path is Figure 4; the marks over the photo Figure 1."],
             [("Striations deposited per wheel", marks_summary)],
-            [
-                ("Vehicle path and wheel slips", simulation_figure(sim.body, sim.wheels)),
-                ("Simulated striations over the photo, with close-ups", ov.fig),
-            ],
         ),
         Section(
             "Comparison of measured and simulated marks",
             [
-                "RMS over stations where both values exist; theta in degrees, S in metres "
+                "RMS over stations where both values exist; theta in degrees, S in mm "
                 "and relative to the measured S, the path offset in metres.",
                 *miss_notes(rms),
             ],
-            [("RMS differences per mark", rms)],
+            [("RMS differences per mark", reading_units(rms))],
+        ),
+        Section(
+            "Appendix: measured striations and slips per station",
+            [
+                "theta, S and the slips inverted from them per station, with standard "
+                "uncertainties (SD); S in mm, angles in degrees. NaN marks a station that could "
+                "not be measured or inverted; reason (measurement) and slip_reason are codes, "
+                "reason_text says it in words, with the branch of eq. (11) and whether the other "
+                "branch also fits (ambiguous). alpha_sd_deg is the first-order SD widened to the "
+                "Monte Carlo SD with the SD of T where that is larger; alpha_lo95/hi95 are the "
+                "Monte Carlo 95 % bounds, in which samples may change branch. ill_conditioned: "
+                "T -+ 3 % (or -+ its SD) flips the branch or moves alpha by more than 5 deg. "
+                "Figures 2 and 3 plot these tables.",
+                "The sensitivity tables give, for each mark, the median alpha and s_x and the "
+                "stations inverted with T at its value, -+ its SD and -+ 3 %. Near free rolling "
+                "a few per cent in T can move alpha by degrees or turn braking into driving.",
+            ],
+            [
+                ("Summary per mark (medians over measured stations)", summary),
+                *[(c, reading_units(d)) for c, d in sensitivity],
+                *[(c, reading_units(d)) for c, d in measured],
+            ],
         ),
     ]
+    number_figures(sections)
     params = {
         "p_percent": case.settings.p_percent,
         "mu": case.settings.mu,
@@ -292,6 +402,33 @@ def sim_summary_text(sim) -> str:
         f"at rest {np.degrees(s['final_yaw']):.0f} deg, travel {s['travel_distance']:.1f} m "
         f"in {s['duration']:.2f} s."
     )
+
+
+def map_fig(case):
+    """Figure 1: :func:`yawkit.io.overlay.map_figure` of the case on its decimated overview.
+
+    The overview keeps the figure fast; the close-ups read the full photo by
+    windows. The figure's dpi is the print resolution, which :func:`write_pdf`
+    honours.
+    """
+    from yawkit.io.overlay import PRINT_DPI, map_figure
+
+    tables, _ = case.comparison()
+    image, georef = case.overview()
+    fig = map_figure(
+        image,
+        georef,
+        case.markset(),
+        case.measurements(),
+        closeups=_closeup_points(tables),
+        closeup_size=1.5,
+        raster=case.raster(),
+        raster_georef=case.georef(),
+        crs=case.crs,
+        figsize=(9.0, 7.5),
+    )
+    fig.set_dpi(PRINT_DPI)
+    return fig
 
 
 def _closeup_points(tables: dict, n: int = 3) -> np.ndarray:

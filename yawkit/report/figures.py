@@ -8,6 +8,62 @@ from matplotlib.figure import Figure
 WHEEL_COLOURS = {"FL": "tab:blue", "FR": "tab:red", "RL": "tab:green", "RR": "tab:orange"}
 
 
+def robust_limits(
+    values, lower: float = 2.0, upper: float = 98.0, pad: float = 0.1
+) -> tuple[float, float]:
+    """Axis limits from percentiles of the finite values, so one outlier cannot set the scale.
+
+    Parameters
+    ----------
+    values : array_like or sequence of array_like
+        The plotted values (NaN and inf ignored).
+    lower, upper : float
+        Percentiles spanned [%].
+    pad : float
+        Margin added on each side, as a share of the span [-].
+
+    Returns
+    -------
+    (float, float)
+        Lower and upper limit; (-1, 1) when no value is finite, and a span of at
+        least 1e-9 (or 2 % of the level) when all values are equal.
+    """
+    parts = values if isinstance(values, (list, tuple)) else [values]
+    v = np.concatenate([np.ravel(np.asarray(x, float)) for x in parts]) if parts else np.array([])
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return -1.0, 1.0
+    lo, hi = (float(x) for x in np.percentile(v, [lower, upper]))
+    span = hi - lo
+    if span <= 0.0:
+        span = max(abs(lo) * 0.02, 1e-9)
+        return lo - span, hi + span
+    return lo - pad * span, hi + pad * span
+
+
+def mark_outliers(ax, s, y, limits, colour) -> int:
+    """Draw points beyond ``limits`` as triangles at the edge they cross; return their count."""
+    s, y = np.asarray(s, float), np.asarray(y, float)
+    lo, hi = limits
+    n = 0
+    for edge, mask, marker in ((hi, y > hi, "^"), (lo, y < lo, "v")):
+        if mask.any():
+            ax.plot(s[mask], np.full(mask.sum(), edge), ls="none", marker=marker, ms=4,
+                    color=colour, clip_on=False)  # fmt: skip
+            n += int(mask.sum())
+    return n
+
+
+def _robust_axis(ax, series) -> None:
+    """Robust y limits for ``ax`` from (s, y, colour) series; out-of-range points marked."""
+    limits = robust_limits([y for _, y, _ in series])
+    ax.set_ylim(*limits)
+    n = sum(mark_outliers(ax, s, y, limits, c) for s, y, c in series)
+    if n:
+        ax.text(0.99, 0.02, f"{n} point(s) beyond the axis, marked at its edge",
+                transform=ax.transAxes, ha="right", va="bottom", fontsize=7)  # fmt: skip
+
+
 def _band(ax, s, y, sd, colour, label):
     ax.plot(s, y, color=colour, lw=1.2, label=label)
     ax.fill_between(s, y - 2 * sd, y + 2 * sd, color=colour, alpha=0.2, lw=0)
@@ -24,13 +80,20 @@ def profiles_figure(tables: dict) -> Figure:
     """
     fig = Figure(figsize=(9, 6.5), layout="constrained")
     ax_t, ax_s = fig.subplots(2, 1, sharex=True)
+    theta, pitch = [], []
     for wheel, t in tables.items():
         c = WHEEL_COLOURS.get(wheel, "k")
         _band(ax_t, t.s_m, t.theta_deg, t.theta_sd_deg, c, f"{wheel} measured")
         _band(ax_s, t.s_m, t.S_m * 1e3, t.S_sd_m * 1e3, c, f"{wheel} measured")
+        theta.append((t.s_m, t.theta_deg, c))
+        pitch.append((t.s_m, t.S_m * 1e3, c))
         if "theta_sim_deg" in t:
             ax_t.plot(t.s_m, t.theta_sim_deg, color=c, ls="--", lw=1, label=f"{wheel} simulated")
             ax_s.plot(t.s_m, t.S_sim_m * 1e3, color=c, ls="--", lw=1, label=f"{wheel} simulated")
+            theta.append((t.s_m, t.theta_sim_deg, c))
+            pitch.append((t.s_m, t.S_sim_m * 1e3, c))
+    _robust_axis(ax_t, theta)
+    _robust_axis(ax_s, pitch)
     ax_t.set_ylabel("striation angle theta [deg]")
     ax_s.set_ylabel("striation pitch S [mm]")
     ax_s.set_xlabel("station s along the mark [m]")
@@ -45,12 +108,17 @@ def slips_figure(tables: dict) -> Figure:
     """alpha(s) and s_x(s) inverted from the measured striations (eqs. 9-12)."""
     fig = Figure(figsize=(9, 6.5), layout="constrained")
     ax_a, ax_x = fig.subplots(2, 1, sharex=True)
+    alpha, sx = [], []
     for wheel, t in tables.items():
         c = WHEEL_COLOURS.get(wheel, "k")
         if "alpha_deg" not in t:
             continue
         _band(ax_a, t.s_m, t.alpha_deg, t.alpha_sd_deg, c, wheel)
         _band(ax_x, t.s_m, t.s_x, t.s_x_sd, c, wheel)
+        alpha.append((t.s_m, t.alpha_deg, c))
+        sx.append((t.s_m, t.s_x, c))
+    _robust_axis(ax_a, alpha)
+    _robust_axis(ax_x, sx)
     ax_a.set_ylabel("slip angle alpha [deg]")
     ax_x.set_ylabel("longitudinal slip s_x [-]\n(> 0 braking, 1 locked)")
     ax_x.set_xlabel("station s along the mark [m]")

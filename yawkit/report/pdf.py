@@ -1,7 +1,8 @@
 """PDF report typeset with matplotlib alone (no browser, no LaTeX).
 
 A4 portrait pages; a running cursor places headings, wrapped paragraphs,
-monospace tables (split across pages) and figures (rasterised at 150 dpi).
+monospace tables (split across pages) and figures (rasterised at 150 dpi, or at
+the figure's own dpi when higher, embedded without resampling).
 TrueType fonts are embedded (``pdf.fonttype = 42``) so the text can be
 searched and extracted from the PDF.
 
@@ -28,6 +29,7 @@ PAGE_W, PAGE_H = 8.27, 11.69  # A4 [in]
 MARGIN = 0.7  # [in]
 LINE = 0.19  # body line height [in]
 WRAP = 95  # characters per body line
+FIGURE_DPI = 150.0  # least resolution of an embedded figure [dpi]
 
 
 class _Pages:
@@ -79,7 +81,8 @@ class _Pages:
         ax = self.fig.add_axes(
             [MARGIN / PAGE_W, (self.y - height) / PAGE_H, width / PAGE_W, height / PAGE_H]
         )
-        ax.imshow(rgba, interpolation="antialiased")
+        # "none": the raster is embedded as rendered, not resampled to the page's dpi
+        ax.imshow(rgba, interpolation="none")
         ax.set_axis_off()
         self.y -= height + 0.05
         self.text(caption, size=8, height=LINE * 1.5)
@@ -99,8 +102,9 @@ def _table_lines(df) -> list[str]:
 
 
 def _fig_rgba(fig):
+    """The figure rendered at 150 dpi, or at its own dpi when higher (a map at 300 dpi)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=150, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=max(FIGURE_DPI, float(fig.dpi)), bbox_inches="tight")
     buf.seek(0)
     return mpimg.imread(buf, format="png")
 
