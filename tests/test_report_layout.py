@@ -36,7 +36,7 @@ def test_reading_units_mm_km_h_deg():
                        "yaw_rad": [np.pi / 2], "wheel": ["FR"]})  # fmt: skip
     out = reading_units(df)
     assert list(out.columns) == ["s_m", "S_mm", "S_sd_mm", "v_km_h", "yaw_deg", "wheel"]
-    assert out.S_mm.iloc[0] == 32.1 and out.S_sd_mm.iloc[0] == 0.5
+    assert abs(out.S_mm.iloc[0] - 32.1) < 1e-9 and abs(out.S_sd_mm.iloc[0] - 0.5) < 1e-12
     assert abs(out.v_km_h.iloc[0] - 36.0) < 1e-12 and abs(out.yaw_deg.iloc[0] - 90.0) < 1e-12
 
 
@@ -57,7 +57,8 @@ def _text_beyond_footer(page, title):
 def test_no_blank_page_when_a_section_ends_at_the_page_foot(tmp_path):
     # paragraphs of every length up to a page and more: some end right at the foot
     for n in (50, 51, 52, 53, 54):
-        doc = ReportDoc("T", {}, [Section("s", [f"line {i}" for i in range(n)])], {"k": "v"})
+        paras = [f"line {i}" for i in range(n)] + ["", ""]  # empty paragraphs at the end
+        doc = ReportDoc("T", {}, [Section("s", paras)], {"k": "v"})
         reader = pypdf.PdfReader(write_pdf(doc, tmp_path / f"r{n}.pdf"))
         for page in reader.pages:
             assert _text_beyond_footer(page, "T"), n

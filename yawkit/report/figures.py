@@ -42,11 +42,12 @@ def robust_limits(
 
 
 def mark_outliers(ax, s, y, limits, colour) -> int:
-    """Draw points beyond ``limits`` as triangles at the edge they cross; return their count."""
+    """Draw finite points beyond ``limits`` as triangles at the edge; return their count."""
     s, y = np.asarray(s, float), np.asarray(y, float)
     lo, hi = limits
     n = 0
-    for edge, mask, marker in ((hi, y > hi, "^"), (lo, y < lo, "v")):
+    finite = np.isfinite(y)  # inf is no value to plot, NaN a station not measured
+    for edge, mask, marker in ((hi, finite & (y > hi), "^"), (lo, finite & (y < lo), "v")):
         if mask.any():
             ax.plot(s[mask], np.full(mask.sum(), edge), ls="none", marker=marker, ms=4,
                     color=colour, clip_on=False)  # fmt: skip

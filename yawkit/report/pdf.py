@@ -60,6 +60,10 @@ class _Pages:
         family: str = "sans-serif",
         height: float = LINE,
     ):
+        if not s.strip():
+            # blank space only: it must never open a page of its own
+            self.y -= height
+            return
         self.need(height)
         self.fig.text(
             MARGIN / PAGE_W,
