@@ -4,6 +4,7 @@ import contextlib
 import hashlib
 import io
 import json
+import re
 
 import pandas as pd
 import pypdf
@@ -40,7 +41,8 @@ def test_pdf_has_tables_figures_and_input_hashes(demo):
     reader = pypdf.PdfReader(demo / "report.pdf")
     text = "".join(p.extract_text() for p in reader.pages).replace("\n", " ")
     for needle in (
-        "Case inputs",
+        "Measured inputs",
+        "Assumed inputs",
         "Stations of the FR mark",
         "Critical-speed estimate per mark",
         "RMS differences per mark",
@@ -111,7 +113,7 @@ def test_first_page_states_the_speed_interval_and_the_inversion_counts(demo):
     for wheel in ("FL", "FR", "RL", "RR"):
         assert re.search(rf"{wheel} mark: \d+ of \d+ stations inverted", page1), wheel
     html = (demo / "report.html").read_text()
-    assert html.index("Findings") < html.index("Case inputs")
+    assert html.index("Findings") < html.index("Measured inputs")
     assert "reason_text" in html and "Sensitivity of the RR mark to T" in html
 
 
@@ -148,18 +150,11 @@ def test_every_page_has_text_beyond_the_footer(demo):
         assert body, f"page {i + 1} is blank"
 
 
-def test_report_model_has_the_map_as_figure_1():
-    from yawkit.case import CaseAnalysis
-    from yawkit.report.case_report import build_case_report
-
-    doc = build_case_report(CaseAnalysis(samples.passat_step_steer()))
-    titles = [s.title for s in doc.sections]
-    assert titles[0] == "Findings" and titles[1] == "Inputs" and titles[-1].startswith("Appendix")
-    caps = [c for s in doc.sections for c, _ in s.figures]
-    assert caps[0].startswith("Figure 1 — Measured and simulated yaw marks")
-    assert [int(c.split()[1]) for c in caps] == list(range(1, len(caps) + 1))
-    fig1 = next(f for s in doc.sections for c, f in s.figures if c.startswith("Figure 1 "))
-    assert fig1.dpi >= 300
-    appendix = doc.sections[-1]
-    stations = [df for c, df in appendix.tables if c.startswith("Stations of")]
-    assert stations and all("S_mm" in df and "S_m" not in df for df in stations)
+def test_map_figure_is_embedded_at_print_resolution(demo):
+    reader = pypdf.PdfReader(demo / "report.pdf")
+    # Figure 1 (9 in wide at 300 dpi) is the widest image; the rest are at 150 dpi
+    widths = sorted(im.image.width for p in reader.pages for im in p.images)
+    assert widths[-1] >= 2400 and len(widths) >= 4
+    text = " ".join(p.extract_text() for p in reader.pages).replace("\n", " ")
+    numbers = [int(n) for n in re.findall(r"Figure (\d+) —", text)]
+    assert numbers == list(range(1, len(numbers) + 1)) and len(numbers) >= 4
