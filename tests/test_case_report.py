@@ -4,6 +4,7 @@ import contextlib
 import hashlib
 import io
 import json
+import re
 
 import pandas as pd
 import pypdf
@@ -40,7 +41,8 @@ def test_pdf_has_tables_figures_and_input_hashes(demo):
     reader = pypdf.PdfReader(demo / "report.pdf")
     text = "".join(p.extract_text() for p in reader.pages).replace("\n", " ")
     for needle in (
-        "Case inputs",
+        "Measured inputs",
+        "Assumed inputs",
         "Stations of the FR mark",
         "Critical-speed estimate per mark",
         "RMS differences per mark",
@@ -111,5 +113,48 @@ def test_first_page_states_the_speed_interval_and_the_inversion_counts(demo):
     for wheel in ("FL", "FR", "RL", "RR"):
         assert re.search(rf"{wheel} mark: \d+ of \d+ stations inverted", page1), wheel
     html = (demo / "report.html").read_text()
-    assert html.index("Findings") < html.index("Case inputs")
+    assert html.index("Findings") < html.index("Measured inputs")
     assert "reason_text" in html and "Sensitivity of the RR mark to T" in html
+
+
+def test_report_order_inputs_and_numbered_figures(demo):
+    reader = pypdf.PdfReader(demo / "report.pdf")
+    text = " ".join(p.extract_text() for p in reader.pages).replace("\n", " ")
+    order = [
+        "Findings",
+        "Braking verdict",
+        "Measured inputs",
+        "Assumed inputs",
+        "Figure 1 — Measured and simulated yaw marks",
+        "Figure 2 —",
+        "Appendix: measured striations and slips per station",
+        "Stations of the FR mark",
+    ]
+    pos = [text.find(n) for n in order]
+    assert all(p >= 0 for p in pos), dict(zip(order, pos, strict=True))
+    assert pos == sorted(pos), dict(zip(order, pos, strict=True))
+    # the measured table names T with its SD and mu with its kind; the assumed the maneuver
+    for needle in ("tread pitch T FR [mm]", "peak, SD", "steering wheel to", "brake [N m]",
+                   "drive [N m]", "print kinematics", "p% of eq. (18)"):  # fmt: skip
+        assert needle in text, needle
+    # station tables in mm, figures referenced by number in the text
+    assert "S_mm" in text and "S_sd_mm" in text
+    assert "Figure 1 maps" in text
+
+
+def test_every_page_has_text_beyond_the_footer(demo):
+    reader = pypdf.PdfReader(demo / "report.pdf")
+    for i, page in enumerate(reader.pages):
+        lines = [ln.strip() for ln in page.extract_text().splitlines() if ln.strip()]
+        body = [ln for ln in lines if " - page " not in ln]
+        assert body, f"page {i + 1} is blank"
+
+
+def test_map_figure_is_embedded_at_print_resolution(demo):
+    reader = pypdf.PdfReader(demo / "report.pdf")
+    # Figure 1 (9 in wide at 300 dpi) is the widest image; the rest are at 150 dpi
+    widths = sorted(im.image.width for p in reader.pages for im in p.images)
+    assert widths[-1] >= 2400 and len(widths) >= 4
+    text = " ".join(p.extract_text() for p in reader.pages).replace("\n", " ")
+    numbers = [int(n) for n in re.findall(r"Figure (\d+) —", text)]
+    assert numbers == list(range(1, len(numbers) + 1)) and len(numbers) >= 4
