@@ -137,8 +137,11 @@ def imprint_scales(vehicle, tire, kinematics: str = "consistent") -> dict[str, f
     r_d = r0 - dz/3 from the tire model's own radial law at the static load
     (as the vehicle models roll); with ``"paper"`` r_eff / r0 from
     eqs. (15), (17), (19), (20) with the tire's c_R. The load transfer of a
-    yaw changes either by well under 1 %; the outer shoulder's 1 + d_y kappa
-    on the mark's curvature (a few 0.1 %) is left out.
+    hard yaw moves it: on the sample step steer the printed pitch of the loaded
+    outer front wheel (1.6 F_z,static) is 1.2 % shorter, that of the unloaded
+    inner one 1.5 % longer (with the outer shoulder's 1 + d_y kappa on the
+    mark's curvature, left out here), which near free rolling moves alpha by
+    degrees (:func:`yawkit.marks.printed_theta_S` gives it per time step).
     """
     from yawkit.marks import imprint_scale
     from yawkit.tire.params import pack_tires
@@ -154,7 +157,11 @@ def imprint_scales(vehicle, tire, kinematics: str = "consistent") -> dict[str, f
 
 
 def invert_marks(
-    measured: dict, cf: CaseFile, tread_pitch: float, scales: dict[str, float] | None = None
+    measured: dict,
+    cf: CaseFile,
+    tread_pitch: float,
+    scales: dict[str, float] | None = None,
+    mc_samples: int = 2000,
 ):
     """Step 2: slips per station from the measured theta and S (eqs. 9-12).
 
@@ -167,6 +174,9 @@ def invert_marks(
         T [m] for marks that give none.
     scales : dict of str -> float, optional
         Imprint pitch / T per wheel (:func:`imprint_scales`); 1 when omitted.
+    mc_samples : int
+        Monte Carlo samples per station (0: first-order SDs only, as a live
+        view that only shows medians needs).
 
     Returns
     -------
@@ -190,6 +200,7 @@ def invert_marks(
             "auto",
             imprint_scale,
             t.reason.to_numpy(),
+            mc_samples=mc_samples,
         )
         out[m.wheel] = pd.concat([t, slips], axis=1)
     return out
@@ -483,9 +494,12 @@ class CaseAnalysis:
 
     def slips(self) -> dict:
         T = self.tread_pitch
+        # keyed by the T each mark uses: a mark's own T wins, so a pitch slider that
+        # only changes the simulated tread does not invert the marks again
+        key = tuple(m.tread_pitch_or(T) for m in self.file.marks)
         return self._cached(
             "invert",
-            (T,),
+            key,
             lambda: invert_marks(self.measurements(), self.file, T, self.imprint_scales),
         )
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from yawkit import __version__
-from yawkit.constants import KMH, G
+from yawkit.constants import KMH, STRIATION_PITCH_RANGE_M, TREAD_PITCH_RANGE_M, G
 
 
 class UsageError(Exception):
@@ -71,15 +71,15 @@ def _declared(model_name: str, key: str, name: str) -> Callable[[str], float]:
     return check
 
 
-def _pitch(name: str) -> Callable[[str], float]:
-    """A pitch in metres; 32.65 (millimetres) gets a clear one-line error."""
+def _pitch(name: str, limits: tuple[float, float] = TREAD_PITCH_RANGE_M) -> Callable[[str], float]:
+    """A pitch in metres within ``limits``; 32.65 (millimetres) gets a clear one-line error."""
     parse = _finite(name)
 
     def check(text: str) -> float:
         from yawkit.slip import check_pitch_metres
 
         try:
-            return check_pitch_metres(parse(text), name)
+            return check_pitch_metres(parse(text), name, limits)
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -181,7 +181,7 @@ def _add_slip(sub) -> None:
     )
     p.add_argument(
         "--mark-pitch",
-        type=_pitch("--mark-pitch"),
+        type=_pitch("--mark-pitch", STRIATION_PITCH_RANGE_M),
         required=True,
         help="striation pitch S along the mark [m]",
     )
@@ -204,7 +204,7 @@ def _add_slip(sub) -> None:
         "--imprint-scale",
         type=_finite("--imprint-scale"),
         default=1.0,
-        help="imprint pitch / T = r_eff/r0, about 0.96 (default 1: the paper's eq. 11)",
+        help="imprint pitch / T = r_d/r0, about 0.98 (default 1: the paper's eq. 11)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_slip)
@@ -343,6 +343,7 @@ def _add_csf(sub) -> None:
 def _run_csf(args) -> None:
     from yawkit import critical_speed as csf
 
+    start = None
     try:
         if args.chord is not None:
             if args.middle_ordinate is None:
@@ -364,6 +365,10 @@ def _run_csf(args) -> None:
                 est = csf.speed_from_polyline(
                     pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
                 )
+                if args.fit_start == 0.0:  # the speed at the start of the mark, honest interval
+                    start = csf.speed_at_mark_start(
+                        pts, args.mu, args.sd_mu, args.fit_chord, g=args.g
+                    )
             except ValueError as exc:
                 raise ValueError(f"{args.polyline}: {exc}") from None
     except (ValueError, OSError) as exc:
@@ -374,6 +379,13 @@ def _run_csf(args) -> None:
         f"speed [m/s]   {_pm(est.speed, est.speed_sd, '.2f')}",
         f"speed [km/h]  {_pm(est.speed_km_h, est.speed_sd * KMH, '.1f')}",
     ]
+    if start is not None:
+        out.update({f"start_{k}": v for k, v in start.to_dict().items()})
+        lines.append(
+            f"speed at the start of the mark [km/h]  {start.speed * KMH:.1f}, 95 % interval "
+            f"{start.lo95 * KMH:.1f} to {start.hi95 * KMH:.1f}"
+        )
+        lines.append(csf.interval_sentence(args.mu, args.sd_mu))
     _emit(out, args.json, lines)
 
 
@@ -896,11 +908,21 @@ def _add_init(sub) -> None:
 def _run_init(args) -> None:
     from yawkit.io.case_file import WHEELS
     from yawkit.io.case_init import write_case_template
+    from yawkit.io.output import Outputs
 
     wheels = tuple(w.strip().upper() for w in args.wheels.split(",") if w.strip())
     bad = [w for w in wheels if w not in WHEELS]
     if bad or not wheels:
         raise UsageError(f"--wheels: give some of {','.join(WHEELS)}, got {args.wheels!r}")
+    # the files init writes: never an input (with --force), never through a link
+    guard = Outputs([args.photo, args.world, args.scale_points, args.vehicle, args.tire])
+    folder = Path(args.dir)
+    if not str(args.dir).strip():
+        raise UsageError("DIR: an empty path is not a folder; give the case folder")
+    if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
+        raise UsageError(f"DIR {args.dir}: is a symbolic link or a file; give a folder")
+    for name in ("case.toml", "vehicle.toml", "tire.toml"):
+        guard.check_file(folder / name, "DIR")
     try:
         case = write_case_template(
             args.dir,
