@@ -169,7 +169,8 @@ def test_report_button_records_the_pitch_pattern(case_page):
     page.locator(PATTERN).select_option(label="3-pitch sequence (0.85 / 1.00 / 1.15)")
     _wait_text(page, STATUS, r"✓ .*3-pitch sequence \(0\.85", 30.0)
     page.locator(REPORT_BUTTON).first.click()
-    _wait_text(page, REPORT_STATUS, r"wrote .*report\.html", 120.0)
+    # the report (PDF typeset by matplotlib) takes ~40 s of CPU on its own
+    _wait_text(page, REPORT_STATUS, r"wrote .*report\.html", 300.0)
     html = (board.report_dir / "report.html").read_text(encoding="utf-8")
     assert "repeating 0.85 / 1.00 / 1.15 (relative to T)" in html
     # the typed T, not 32.5

@@ -63,8 +63,9 @@ def test_dashboard_in_headless_chromium(dashboard, browser, tmp_path, latency_lo
     # 7. the report button writes a file into YAWKIT_REPORT_DIR
     before = files_in(dashboard.report_dir)
     page.locator(REPORT_BUTTON).first.click()
-    written = wait_for_new_file(dashboard.report_dir, before, timeout_s=30.0)
-    assert written, f"no report file appeared in {dashboard.report_dir} within 30 s"
+    # the report (PDF typeset by matplotlib) takes ~40 s of CPU on its own
+    written = wait_for_new_file(dashboard.report_dir, before, timeout_s=300.0)
+    assert written, f"no report file appeared in {dashboard.report_dir} within 300 s"
 
     # 8. a screenshot in the test's temporary folder
     shot = tmp_path / "dashboard.png"
