@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from yawkit import __version__
-from yawkit.constants import KMH, G
+from yawkit.constants import KMH, STRIATION_PITCH_RANGE_M, TREAD_PITCH_RANGE_M, G
 
 
 class UsageError(Exception):
@@ -71,15 +71,15 @@ def _declared(model_name: str, key: str, name: str) -> Callable[[str], float]:
     return check
 
 
-def _pitch(name: str) -> Callable[[str], float]:
-    """A pitch in metres; 32.65 (millimetres) gets a clear one-line error."""
+def _pitch(name: str, limits: tuple[float, float] = TREAD_PITCH_RANGE_M) -> Callable[[str], float]:
+    """A pitch in metres within ``limits``; 32.65 (millimetres) gets a clear one-line error."""
     parse = _finite(name)
 
     def check(text: str) -> float:
         from yawkit.slip import check_pitch_metres
 
         try:
-            return check_pitch_metres(parse(text), name)
+            return check_pitch_metres(parse(text), name, limits)
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -181,7 +181,7 @@ def _add_slip(sub) -> None:
     )
     p.add_argument(
         "--mark-pitch",
-        type=_pitch("--mark-pitch"),
+        type=_pitch("--mark-pitch", STRIATION_PITCH_RANGE_M),
         required=True,
         help="striation pitch S along the mark [m]",
     )
@@ -204,7 +204,7 @@ def _add_slip(sub) -> None:
         "--imprint-scale",
         type=_finite("--imprint-scale"),
         default=1.0,
-        help="imprint pitch / T = r_eff/r0, about 0.96 (default 1: the paper's eq. 11)",
+        help="imprint pitch / T = r_d/r0, about 0.98 (default 1: the paper's eq. 11)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run_slip)
@@ -343,6 +343,7 @@ def _add_csf(sub) -> None:
 def _run_csf(args) -> None:
     from yawkit import critical_speed as csf
 
+    start = None
     try:
         if args.chord is not None:
             if args.middle_ordinate is None:
@@ -364,6 +365,10 @@ def _run_csf(args) -> None:
                 est = csf.speed_from_polyline(
                     pts, args.mu, args.sd_mu, args.fit_chord, args.fit_start, args.g
                 )
+                if args.fit_start == 0.0:  # the speed at the start of the mark, honest interval
+                    start = csf.speed_at_mark_start(
+                        pts, args.mu, args.sd_mu, args.fit_chord, g=args.g
+                    )
             except ValueError as exc:
                 raise ValueError(f"{args.polyline}: {exc}") from None
     except (ValueError, OSError) as exc:
@@ -374,6 +379,13 @@ def _run_csf(args) -> None:
         f"speed [m/s]   {_pm(est.speed, est.speed_sd, '.2f')}",
         f"speed [km/h]  {_pm(est.speed_km_h, est.speed_sd * KMH, '.1f')}",
     ]
+    if start is not None:
+        out.update({f"start_{k}": v for k, v in start.to_dict().items()})
+        lines.append(
+            f"speed at the start of the mark [km/h]  {start.speed * KMH:.1f}, 95 % interval "
+            f"{start.lo95 * KMH:.1f} to {start.hi95 * KMH:.1f}"
+        )
+        lines.append(csf.interval_sentence(args.mu, args.sd_mu))
     _emit(out, args.json, lines)
 
 
@@ -896,11 +908,21 @@ def _add_init(sub) -> None:
 def _run_init(args) -> None:
     from yawkit.io.case_file import WHEELS
     from yawkit.io.case_init import write_case_template
+    from yawkit.io.output import Outputs
 
     wheels = tuple(w.strip().upper() for w in args.wheels.split(",") if w.strip())
     bad = [w for w in wheels if w not in WHEELS]
     if bad or not wheels:
         raise UsageError(f"--wheels: give some of {','.join(WHEELS)}, got {args.wheels!r}")
+    # the files init writes: never an input (with --force), never through a link
+    guard = Outputs([args.photo, args.world, args.scale_points, args.vehicle, args.tire])
+    folder = Path(args.dir)
+    if not str(args.dir).strip():
+        raise UsageError("DIR: an empty path is not a folder; give the case folder")
+    if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
+        raise UsageError(f"DIR {args.dir}: is a symbolic link or a file; give a folder")
+    for name in ("case.toml", "vehicle.toml", "tire.toml"):
+        guard.check_file(folder / name, "DIR")
     try:
         case = write_case_template(
             args.dir,
@@ -921,6 +943,119 @@ def _run_init(args) -> None:
     _emit(out, args.json, lines)
 
 
+# ---------------------------------------------------------------------------
+# yawkit reconstruct
+# ---------------------------------------------------------------------------
+
+
+def _add_reconstruct(sub) -> None:
+    p = sub.add_parser(
+        "reconstruct",
+        help="fit the maneuver to the marks: the speed at their start with a 95 %% interval",
+        description=(
+            "Fit initial speed and pose, steering and axle torques (with mu and the tread "
+            "pitch as nuisances) to the measured marks and the [evidence] table: CMA-ES "
+            "search on the fast model, least-squares polish, emcee posterior. Writes "
+            "DIR/reconstruction.json, DIR/fitted_case.toml (+ fitted_inputs.csv), "
+            "DIR/residuals.csv and figures (marks.png, profiles.png, posterior.png)."
+        ),
+    )
+    p.add_argument("case", help="case TOML file (optional [reconstruct] and [evidence] tables)")
+    p.add_argument("--out", required=True, help="output folder (created if missing)")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        help="posterior samples kept (walkers x steps after burn-in; default from the case)",
+    )
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=1, help="dask LocalCluster workers (1: serial)")
+    g.add_argument("--scheduler", default=None, help="an existing dask scheduler, tcp://HOST:8786")
+    p.add_argument("--seed", type=int, default=0, help="random seed (results reproducible)")
+    _add_overwrite(p)
+    p.set_defaults(func=_run_reconstruct)
+
+
+def _tqdm_progress():
+    from tqdm import tqdm
+
+    bars: dict = {}
+
+    def show(stage: str, done: int, total: int) -> None:
+        bar = bars.get(stage)
+        if bar is None:
+            bar = bars[stage] = tqdm(
+                total=total, desc=stage, unit="run", file=sys.stderr, leave=True
+            )
+        bar.total = total
+        bar.n = min(done, total)
+        bar.refresh()
+        if done >= total:
+            bar.close()
+
+    return show
+
+
+def _run_reconstruct(args) -> None:
+    import math as _m
+    from pathlib import Path
+
+    from yawkit.case import CaseAnalysis, evaluation_map, reconstruction_problem
+    from yawkit.contracts.reconstruct import EvidenceSpec, ReconstructSpec
+    from yawkit.io.output import Outputs, case_inputs
+
+    if args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    try:
+        # the output folder is checked before the long run, and filled only on success
+        with Outputs(case_inputs(args.case), args.overwrite) as outs:
+            out = outs.folder(args.out, "--out")
+            case = CaseAnalysis(args.case)
+            spec = case.file.reconstruct or ReconstructSpec()
+            evidence = case.file.evidence or EvidenceSpec()
+            if args.samples is not None:
+                if args.samples < spec.walkers:
+                    raise UsageError(f"--samples must be at least the {spec.walkers} walkers")
+                steps = spec.burn + _m.ceil(args.samples / spec.walkers)
+                spec = spec.model_validate(spec.model_dump() | {"steps": steps})
+            problem = reconstruction_problem(case, spec, evidence)
+            csf = case.critical_speed()
+            csf_speed = float(np.nanmedian(csf["speed_m_s"])) if len(csf) else math.nan
+            from yawkit.reconstruct import reconstruct
+
+            with evaluation_map(args.workers, args.scheduler) as map_fn:
+                rec = reconstruct(problem, map_fn, args.seed, _tqdm_progress())
+            from yawkit.io.reconstruct_figures import write_figures
+            from yawkit.io.reconstruction import result_object, write_reconstruction
+
+            files = write_reconstruction(rec, out, case.file.raw, Path(args.case), csf_speed)
+            files |= write_figures(rec, out, case.image(), case.georef(), csf_speed)
+        files = {k: Path(args.out) / p.name for k, p in files.items()}
+    except (ValueError, OSError, ImportError) as exc:
+        raise UsageError(str(exc)) from None
+    obj = result_object(rec, csf_speed)
+    if args.json:
+        print(json.dumps(obj, indent=2))
+        return
+    lo, hi = obj["v0_ci95_m_s"]
+    lines = [
+        f"initial speed     {obj['v0_km_h']:.1f} km/h"
+        f"  (95 % interval {lo * 3.6:.1f}-{hi * 3.6:.1f})",
+        f"critical speed    {csf_speed * 3.6:.1f} km/h (eq. 1, median of the marks)",
+        f"road mu           {obj['mu']:.3f}",
+    ]
+    for w, m in obj["marks"].items():
+        a, b = m["speed_ci95_m_s"]
+        lines.append(
+            f"{w} mark start     {m['speed_m_s'] * 3.6:.1f} km/h ({a * 3.6:.1f}-{b * 3.6:.1f}), "
+            f"{m['verdict']} (p = {m['verdict_probability']:.2f})"
+        )
+    lines.append(f"{obj['n_simulations']} simulations in {obj['wall_s']:.0f} s")
+    lines += [f"{k:18s}{v}" for k, v in files.items()]
+    print("\n".join(lines))
+
+
 COMMANDS = [
     _add_demo,
     _add_init,
@@ -931,6 +1066,7 @@ COMMANDS = [
     _add_simulate,
     _add_dashboard,
     _add_measure,
+    _add_reconstruct,
 ]
 
 
