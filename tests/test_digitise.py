@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -18,6 +20,12 @@ from yawkit.io.tables import read_xy_csv
 # a rotated, north-up-mirrored world file with UTM-size offsets (A, D, B, E, C, F)
 A, D, B, E, C, F = 0.004, 0.001, 0.001, -0.004, 540200.0, 5549880.0
 GEOREF = Georef(A, D, B, E, C, F, source="test")
+
+
+def _needs_ipympl():
+    # find_spec, not importorskip: `import ipympl` switches matplotlib's backend
+    if importlib.util.find_spec("ipympl") is None:
+        pytest.skip("ipympl is not installed")
 
 
 def test_pixel_click_goes_to_world_by_the_world_file_equations():
@@ -169,7 +177,7 @@ def test_sample_world_file_click_round_trip(tmp_path):
 @pytest.mark.filterwarnings("ignore:Passing unrecognized arguments:DeprecationWarning")
 def test_widget_click_adds_a_point_where_clicked_and_saves(tmp_path):
     """The ipympl widget: a mouse event on the axes adds the world point under it."""
-    pytest.importorskip("ipympl")
+    _needs_ipympl()
     from matplotlib.backend_bases import MouseEvent
 
     from yawkit.digitise import DigitiseWidget
@@ -192,3 +200,19 @@ def test_widget_click_adds_a_point_where_clicked_and_saves(tmp_path):
     wid.undo_button.click()
     assert len(wid.draft.xy("RL")) == 1
     assert wid.save() is None and "not saved" in wid.status.value  # one point is no line
+
+
+def test_the_click_tool_leaves_the_users_backend_alone():
+    """ipympl's import calls matplotlib.use(); the user's backend must survive it."""
+    import subprocess
+    import sys
+
+    _needs_ipympl()
+    code = (
+        "import matplotlib; matplotlib.use('svg'); import matplotlib.pyplot as plt\n"
+        "from yawkit.digitise import _ipympl_canvas\n"
+        "_ipympl_canvas()\n"
+        "print(matplotlib.get_backend(), type(plt.figure().canvas).__module__)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["svg", "matplotlib.backends.backend_svg"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import io
 import math
 
@@ -16,6 +17,12 @@ from yawkit.widgets import FigureBlitter, closeup_station, live_html, pattern_na
 class _Res:
     def __init__(self, table):
         self.table = table
+
+
+def _needs_ipympl():
+    # find_spec, not importorskip: `import ipympl` switches matplotlib's backend
+    if importlib.util.find_spec("ipympl") is None:
+        pytest.skip("ipympl is not installed")
 
 
 def test_closeup_goes_where_the_measured_pitch_steps():
@@ -98,7 +105,7 @@ def test_blitted_figure_matches_a_full_drawing_and_follows_the_lines():
 
 @pytest.fixture(scope="module")
 def board(tmp_path_factory):
-    pytest.importorskip("ipympl")
+    _needs_ipympl()
     from yawkit.case import CaseAnalysis
     from yawkit.widgets import CaseDashboard
 

@@ -286,6 +286,34 @@ def write_centerline_csv(path, xy) -> Path:
 # ---------------------------------------------------------------------------
 
 
+def _ipympl_canvas():
+    """ipympl's Canvas and FigureManager, imported without switching the user's backend.
+
+    ``import ipympl`` calls ``matplotlib.use("module://ipympl.backend_nbagg")``
+    when matplotlib is loaded: that would send every later pyplot figure of the
+    session (a report, the user's own plots) to a widget. Put the backend back.
+    """
+    import sys
+
+    import matplotlib
+
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    saved = (
+        dict.__getitem__(matplotlib.rcParams, "backend"),
+        dict.__getitem__(matplotlib.rcParamsDefault, "backend"),
+        getattr(pyplot, "_backend_mod", None),
+    )
+    try:
+        from ipympl.backend_nbagg import Canvas, FigureManager
+    finally:
+        dict.__setitem__(matplotlib.rcParams, "backend", saved[0])
+        dict.__setitem__(matplotlib.rcParamsDefault, "backend", saved[1])
+        pyplot = sys.modules.get("matplotlib.pyplot")
+        if pyplot is not None:
+            pyplot._backend_mod = saved[2]
+    return Canvas, FigureManager
+
+
 class DigitiseWidget:
     """Click tool on the orthophoto (ipympl): one centreline per wheel.
 
@@ -324,8 +352,9 @@ class DigitiseWidget:
         writer=None,
     ) -> None:
         import ipywidgets as w
-        from ipympl.backend_nbagg import Canvas, FigureManager
         from matplotlib.figure import Figure
+
+        Canvas, FigureManager = _ipympl_canvas()
 
         self.source = source
         self.overview = overview
